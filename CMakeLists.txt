@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+project(gimbal VERSION 0.1.0 DESCRIPTION "Foundations of 3D graphics on the CPU" LANGUAGES CXX)
+
+set(GIMBAL_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+option(GIMBAL_BUILD_TESTS "Build the tests" ${GIMBAL_TOP_LEVEL})
+option(GIMBAL_BUILD_BENCH "Build the benchmarks" ${GIMBAL_TOP_LEVEL})
+option(GIMBAL_BUILD_APPS "Build the gimbal command line" ${GIMBAL_TOP_LEVEL})
+option(GIMBAL_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/GimbalWarnings.cmake)
+
+add_subdirectory(src)
+if(GIMBAL_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(GIMBAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GIMBAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/GimbalInstall.cmake)

@@ -1,0 +1,43 @@
+# gimbal's two commands:
+#   make run    install what is missing, build, run the main job on the built-in default
+#   make test   install, build, run every test (release, then ASan + UBSan), check the install
+# and helpers: make build, make asan, make consumer, make bench, make format, make clean.
+
+JOBS ?= $(shell nproc)
+CMAKE_BUILD = cmake --build --preset
+
+.PHONY: all run test build asan consumer bench format clean bootstrap
+
+all: build
+
+bootstrap:
+	@scripts/bootstrap
+
+build: bootstrap
+	@cmake --preset release >/dev/null
+	@$(CMAKE_BUILD) release -j $(JOBS)
+
+run: build
+	./build/release/apps/gimbal pipeline
+
+test: build
+	ctest --preset release -j $(JOBS)
+	$(MAKE) --no-print-directory asan
+	$(MAKE) --no-print-directory consumer
+
+asan: bootstrap
+	@cmake --preset asan >/dev/null
+	@$(CMAKE_BUILD) asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
+
+consumer: build
+	scripts/check-consumer build/release
+
+bench: build
+	./build/release/bench/gimbal_bench_math
+
+format:
+	git ls-files '*.hpp' '*.cpp' | xargs clang-format -i
+
+clean:
+	rm -rf build

@@ -1,0 +1,10 @@
+find_package(CLI11 REQUIRED)
+
+add_executable(gimbal_cli
+  gimbal/main.cpp
+  gimbal/commands.cpp
+  gimbal/pipeline_command.cpp
+)
+set_target_properties(gimbal_cli PROPERTIES OUTPUT_NAME gimbal)
+target_link_libraries(gimbal_cli PRIVATE gimbal::gimbal CLI11::CLI11)
+gimbal_warnings(gimbal_cli)

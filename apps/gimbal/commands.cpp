@@ -1,0 +1,13 @@
+// The table of subcommands: later commands (info, render, trace, bsp) are added here.
+#include "commands.hpp"
+
+namespace gimbal::cli {
+
+std::span<const Command> Commands() {
+  static const Command kCommands[] = {
+      {"pipeline", "Print the transformation pipeline for a built-in cube", SetupPipeline},
+  };
+  return kCommands;
+}
+
+}  // namespace gimbal::cli

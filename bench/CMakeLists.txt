@@ -1,0 +1,17 @@
+# Benchmarks: gimbal and its peers on the same work in one run, results validated, ratios printed.
+find_package(benchmark REQUIRED)
+find_package(glm REQUIRED)
+
+add_executable(gimbal_bench_math math_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_math PRIVATE gimbal::gimbal benchmark::benchmark glm::glm)
+# The peer at its best: GLM's SSE paths (aligned types, intrinsics), left-handed zero-to-one.
+target_compile_definitions(gimbal_bench_math PRIVATE GLM_FORCE_INTRINSICS
+                           GLM_FORCE_DEFAULT_ALIGNED_GENTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE
+                           GLM_FORCE_LEFT_HANDED)
+gimbal_warnings(gimbal_bench_math)
+
+# A smoke run in the test suite checks that the benchmark builds, validates and prints its
+# ratios; it times nothing that a test asserts on.
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.math_smoke COMMAND gimbal_bench_math --smoke)
+endif()

@@ -1,0 +1,25 @@
+configure_file(${PROJECT_SOURCE_DIR}/include/gimbal/core/version.hpp.in
+               ${PROJECT_BINARY_DIR}/include/gimbal/core/version.hpp @ONLY)
+
+add_library(gimbal
+  core/check.cpp
+  core/cpu.cpp
+  core/version.cpp
+  math/aabb3.cpp
+  math/batch.cpp
+  math/batch_avx2.cpp
+  math/bsphere3.cpp
+  math/color.cpp
+  math/matrix4.cpp
+  math/plane3.cpp
+  math/point3.cpp
+  math/quat.cpp
+)
+add_library(gimbal::gimbal ALIAS gimbal)
+target_include_directories(gimbal PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(gimbal PUBLIC cxx_std_20)
+set_target_properties(gimbal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+gimbal_warnings(gimbal)

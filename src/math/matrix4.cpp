@@ -1,0 +1,386 @@
+// matrix4 builders, inverses and the look-at fallbacks.
+#include "gimbal/math/matrix4.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <ostream>
+
+namespace gimbal {
+
+matrix4 matrix4::Translation(const point3& p) {
+  matrix4 m;
+  m.SetLoc(p);
+  return m;
+}
+
+matrix4 matrix4::XRot(float theta) {
+  const float c = std::cos(theta), s = std::sin(theta);
+  return {1, 0, 0, 0, 0, c, s, 0, 0, -s, c, 0, 0, 0, 0, 1};
+}
+
+matrix4 matrix4::YRot(float theta) {
+  const float c = std::cos(theta), s = std::sin(theta);
+  return {c, 0, -s, 0, 0, 1, 0, 0, s, 0, c, 0, 0, 0, 0, 1};
+}
+
+matrix4 matrix4::ZRot(float theta) {
+  const float c = std::cos(theta), s = std::sin(theta);
+  return {c, s, 0, 0, -s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+}
+
+matrix4 matrix4::AxisAngle(const point3& axis, float theta) {
+  const float len2 = axis.MagSquared();
+  if (!(len2 > 0.0f)) return matrix4();
+  const point3 u = axis / std::sqrt(len2);
+  const float c = std::cos(theta), s = std::sin(theta), C = 1.0f - c;
+  const float x = u.x, y = u.y, z = u.z;
+  return {x * x * C + c,     x * y * C + z * s, x * z * C - y * s, 0,
+          y * x * C - z * s, y * y * C + c,     y * z * C + x * s, 0,
+          z * x * C + y * s, z * y * C - x * s, z * z * C + c,     0,
+          0,                 0,                 0,                 1};
+}
+
+matrix4 matrix4::Scale(const point3& s) {
+  return {s.x, 0, 0, 0, 0, s.y, 0, 0, 0, 0, s.z, 0, 0, 0, 0, 1};
+}
+
+matrix4 matrix4::YawPitchRollZXY(float yaw, float pitch, float roll) {
+  return ZRot(roll) * XRot(pitch) * YRot(yaw);
+}
+
+namespace {
+
+// Orthonormal frame (n, o, a) for a view from loc to lookAt, with the documented fallbacks.
+struct Frame {
+  point3 n, o, a;
+};
+
+Frame LookAtFrame(const point3& loc, const point3& lookAt, const point3& up) {
+  Frame f;
+  f.a = lookAt - loc;
+  const float a2 = f.a.MagSquared();
+  f.a = a2 > 0.0f ? f.a / std::sqrt(a2) : point3::UnitZ();
+
+  auto orthogonal = [&](const point3& u) { return u - f.a * (u * f.a); };
+  f.o = orthogonal(up);
+  // Nearly parallel (or zero) up: the orthogonal part is rounding noise, so pick another axis.
+  if (!(f.o.MagSquared() > 1e-10f * up.MagSquared()) || !(up.MagSquared() > 0.0f)) {
+    const point3 fallback = std::fabs(f.a.y) < 0.9f ? point3::UnitY() : point3::UnitZ();
+    f.o = orthogonal(fallback);
+  }
+  f.o.Normalize();
+  f.n = f.o ^ f.a;
+  return f;
+}
+
+}  // namespace
+
+matrix4 matrix4::ObjectLookAt(const point3& loc, const point3& lookAt, const point3& up) {
+  const Frame f = LookAtFrame(loc, lookAt, up);
+  return {f.n.x, f.n.y, f.n.z, 0, f.o.x, f.o.y, f.o.z, 0,
+          f.a.x, f.a.y, f.a.z, 0, loc.x, loc.y, loc.z, 1};
+}
+
+matrix4 matrix4::CameraLookAt(const point3& loc, const point3& lookAt, const point3& up) {
+  const Frame f = LookAtFrame(loc, lookAt, up);
+  return {f.n.x,      f.o.x,      f.a.x,      0, f.n.y, f.o.y, f.a.y, 0,
+          f.n.z,      f.o.z,      f.a.z,      0,
+          -(loc * f.n), -(loc * f.o), -(loc * f.a), 1};
+}
+
+matrix4 matrix4::Inverse(const matrix4& in) {
+  const point3 n = in.GetN(), o = in.GetO(), a = in.GetA(), p = in.GetLoc();
+  return {in._11, in._21, in._31, 0, in._12, in._22, in._32, 0,
+          in._13, in._23, in._33, 0, -(p * n), -(p * o), -(p * a), 1};
+}
+
+matrix4 matrix4::PerspectiveFovLH(float fovY, float aspect, float zn, float zf) {
+  const float yScale = 1.0f / std::tan(0.5f * fovY);
+  const float xScale = yScale / aspect;
+  const float q = zf / (zf - zn);
+  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
+}
+
+matrix4 matrix4::ProjectionHorizontalFov(float fovX, float width, float height, float zn,
+                                         float zf) {
+  const float xScale = 1.0f / std::tan(0.5f * fovX);
+  const float yScale = xScale * (width / height);
+  const float q = zf / (zf - zn);
+  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
+}
+
+matrix4 matrix4::OrthoLH(float width, float height, float zn, float zf) {
+  const float q = 1.0f / (zf - zn);
+  return {2.0f / width, 0, 0, 0, 0, 2.0f / height, 0, 0, 0, 0, q, 0, 0, 0, -zn * q, 1};
+}
+
+matrix4 matrix4::Viewport(float width, float height) {
+  const float hw = 0.5f * width, hh = 0.5f * height;
+  return {hw, 0, 0, 0, 0, -hh, 0, 0, 0, 0, 1, 0, hw, hh, 0, 1};
+}
+
+matrix4 matrix4::Transpose(const matrix4& m) {
+  return {m._11, m._21, m._31, m._41, m._12, m._22, m._32, m._42,
+          m._13, m._23, m._33, m._43, m._14, m._24, m._34, m._44};
+}
+
+namespace {
+
+// The twelve 2x2 minors of the Laplace expansion by the top two and bottom two rows.
+struct Minors {
+  float s0, s1, s2, s3, s4, s5, c0, c1, c2, c3, c4, c5;
+  float Det() const { return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0; }
+};
+
+Minors ComputeMinors(const float* a) {
+  Minors k;
+  k.s0 = a[0] * a[5] - a[4] * a[1];
+  k.s1 = a[0] * a[6] - a[4] * a[2];
+  k.s2 = a[0] * a[7] - a[4] * a[3];
+  k.s3 = a[1] * a[6] - a[5] * a[2];
+  k.s4 = a[1] * a[7] - a[5] * a[3];
+  k.s5 = a[2] * a[7] - a[6] * a[3];
+  k.c5 = a[10] * a[15] - a[14] * a[11];
+  k.c4 = a[9] * a[15] - a[13] * a[11];
+  k.c3 = a[9] * a[14] - a[13] * a[10];
+  k.c2 = a[8] * a[15] - a[12] * a[11];
+  k.c1 = a[8] * a[14] - a[12] * a[10];
+  k.c0 = a[8] * a[13] - a[12] * a[9];
+  return k;
+}
+
+float MaxAbs(const float* a) {
+  float m = 0.0f;
+  for (int i = 0; i < 16; ++i) m = std::fmax(m, std::fabs(a[i]));
+  return m;
+}
+
+}  // namespace
+
+float matrix4::Determinant(const matrix4& m) {
+  // Same pre-scaling as the inverse so that huge entries do not overflow the products.
+  const float mx = MaxAbs(m.Data());
+  if (mx == 0.0f) return 0.0f;
+  if (!std::isfinite(mx)) return ComputeMinors(m.Data()).Det();  // inf or NaN propagates
+  int e = 0;
+  std::frexp(mx, &e);
+  const float k = std::ldexp(1.0f, -e);
+  float a[16];
+  for (int i = 0; i < 16; ++i) a[i] = m.Data()[i] * k;
+  const double det = ComputeMinors(a).Det();
+  return static_cast<float>(std::ldexp(det, 4 * e));
+}
+
+namespace detail {
+
+std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
+  const float mx = MaxAbs(m.Data());
+  if (!(mx > 0.0f) || !std::isfinite(mx)) return std::nullopt;
+  // Scale by an exact power of two so the largest entry lies in [0.5, 1).
+  int e = 0;
+  std::frexp(mx, &e);
+  const float k = std::ldexp(1.0f, -e);
+  float a[16];
+  for (int i = 0; i < 16; ++i) a[i] = m.Data()[i] * k;
+
+  const Minors c = ComputeMinors(a);
+  const float det = c.Det();
+
+  // Hadamard's bound: |det| <= product of the row lengths, with equality for orthogonal rows.
+  float rows = 1.0f;
+  for (int r = 0; r < 4; ++r) {
+    const float* v = a + 4 * r;
+    rows *= v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+  }
+  if (!(det * det > tolerance * tolerance * rows)) return std::nullopt;
+
+  // inverse(M) = k * inverse(k M)
+  const float s = k / det;
+  matrix4 r(
+      (a[5] * c.c5 - a[6] * c.c4 + a[7] * c.c3) * s,
+      (-a[1] * c.c5 + a[2] * c.c4 - a[3] * c.c3) * s,
+      (a[13] * c.s5 - a[14] * c.s4 + a[15] * c.s3) * s,
+      (-a[9] * c.s5 + a[10] * c.s4 - a[11] * c.s3) * s,
+      (-a[4] * c.c5 + a[6] * c.c2 - a[7] * c.c1) * s,
+      (a[0] * c.c5 - a[2] * c.c2 + a[3] * c.c1) * s,
+      (-a[12] * c.s5 + a[14] * c.s2 - a[15] * c.s1) * s,
+      (a[8] * c.s5 - a[10] * c.s2 + a[11] * c.s1) * s,
+      (a[4] * c.c4 - a[5] * c.c2 + a[7] * c.c0) * s,
+      (-a[0] * c.c4 + a[1] * c.c2 - a[3] * c.c0) * s,
+      (a[12] * c.s4 - a[13] * c.s2 + a[15] * c.s0) * s,
+      (-a[8] * c.s4 + a[9] * c.s2 - a[11] * c.s0) * s,
+      (-a[4] * c.c3 + a[5] * c.c1 - a[6] * c.c0) * s,
+      (a[0] * c.c3 - a[1] * c.c1 + a[2] * c.c0) * s,
+      (-a[12] * c.s3 + a[13] * c.s1 - a[14] * c.s0) * s,
+      (a[8] * c.s3 - a[9] * c.s1 + a[10] * c.s0) * s);
+  // k / det can overflow for matrices with tiny entries far below the largest one.
+  if (!IsFinite(r)) return std::nullopt;
+  return r;
+}
+
+}  // namespace detail
+
+#if GIMBAL_MATH_SSE2
+namespace {
+
+// 2x2 matrices as (m00, m01, m10, m11).
+inline __m128 Mul2(__m128 a, __m128 b) {
+  return _mm_add_ps(_mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 2, 0, 0)),
+                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 0, 1, 0))),
+                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 3, 1, 1)),
+                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 2, 3, 2))));
+}
+// adj(a) * b
+inline __m128 AdjMul2(__m128 a, __m128 b) {
+  return _mm_sub_ps(_mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(0, 0, 3, 3)), b),
+                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 2, 1, 1)),
+                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 0, 3, 2))));
+}
+// a * adj(b)
+inline __m128 MulAdj2(__m128 a, __m128 b) {
+  return _mm_sub_ps(_mm_mul_ps(a, _mm_shuffle_ps(b, b, _MM_SHUFFLE(0, 3, 0, 3))),
+                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 3, 0, 1)),
+                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 2, 1, 2))));
+}
+// The sum of v's lanes, in every lane.
+inline __m128 AllLanesSum(__m128 v) {
+  const __m128 t = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm_add_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+// (sum of a, sum of b, sum of c, sum of d)
+inline __m128 AllLanesSum4(__m128 a, __m128 b, __m128 c, __m128 d) {
+  const __m128 ab = _mm_add_ps(_mm_unpacklo_ps(a, b), _mm_unpackhi_ps(a, b));  // a0+a2 b0+b2 a1+a3 b1+b3
+  const __m128 cd = _mm_add_ps(_mm_unpacklo_ps(c, d), _mm_unpackhi_ps(c, d));
+  return _mm_add_ps(_mm_movelh_ps(ab, cd), _mm_movehl_ps(cd, ab));
+}
+
+}  // namespace
+#endif
+
+// Blockwise inverse with 2x2 adjugates, M = [A B; C D]:
+//   |M| = |A||D| + |B||C| - tr((A# B)(D# C))
+//   inverse = [ (|D|A - B D#C)#   (|B|C - D (A#B)#)# ;  (|C|B - A (D#C)#)#   (|A|D - C A#B)# ] / |M|
+// where X# is the adjugate. Same singularity bound as the scalar reference, which also takes
+// over for matrices whose determinant leaves float's normal range.
+std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance) {
+#if GIMBAL_MATH_SSE2
+  const __m128 r0 = _mm_load_ps(&m._11), r1 = _mm_load_ps(&m._21);
+  const __m128 r2 = _mm_load_ps(&m._31), r3 = _mm_load_ps(&m._41);
+  const __m128 A = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m128 B = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m128 C = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m128 D = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(3, 2, 3, 2));
+  // (|A|, |B|, |C|, |D|)
+  const __m128 dets = _mm_sub_ps(
+      _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(2, 0, 2, 0)),
+                 _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(3, 1, 3, 1))),
+      _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(3, 1, 3, 1)),
+                 _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(2, 0, 2, 0))));
+  const __m128 detA = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 0, 0, 0));
+  const __m128 detB = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(1, 1, 1, 1));
+  const __m128 detC = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(2, 2, 2, 2));
+  const __m128 detD = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(3, 3, 3, 3));
+
+  const __m128 P = AdjMul2(A, B);  // A# B
+  const __m128 Q = AdjMul2(D, C);  // D# C
+  const __m128 X = _mm_sub_ps(_mm_mul_ps(detD, A), Mul2(B, Q));
+  const __m128 W = _mm_sub_ps(_mm_mul_ps(detA, D), Mul2(C, P));
+  const __m128 Y = _mm_sub_ps(_mm_mul_ps(detB, C), MulAdj2(D, P));
+  const __m128 Z = _mm_sub_ps(_mm_mul_ps(detC, B), MulAdj2(A, Q));
+  // Everything below stays in all four lanes: no scalar round trips.
+  const __m128 cross = _mm_mul_ps(dets, _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 1, 2, 3)));
+  const __m128 trace = AllLanesSum(_mm_mul_ps(P, _mm_shuffle_ps(Q, Q, _MM_SHUFFLE(3, 1, 2, 0))));
+  const __m128 det = _mm_sub_ps(_mm_add_ps(cross, _mm_shuffle_ps(cross, cross, _MM_SHUFFLE(2, 3, 0, 1))), trace);
+
+  // Hadamard's bound: |det| <= product of the row lengths.
+  const __m128 lengths = AllLanesSum4(_mm_mul_ps(r0, r0), _mm_mul_ps(r1, r1), _mm_mul_ps(r2, r2),
+                                      _mm_mul_ps(r3, r3));
+  const __m128 pairs = _mm_mul_ps(lengths, _mm_shuffle_ps(lengths, lengths, _MM_SHUFFLE(2, 3, 0, 1)));
+  const __m128 rows = _mm_mul_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 0, 3, 2)));
+  const __m128 det2 = _mm_mul_ps(det, det);
+  // Unscaled arithmetic is exact up to rounding unless these left the normal range (entries
+  // all huge or all tiny, or NaN / infinite ones): then the pre-scaled reference decides.
+  const __m128 lo = _mm_set1_ps(std::numeric_limits<float>::min());
+  const __m128 hi = _mm_set1_ps(std::numeric_limits<float>::max());
+  const __m128 normal = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(det2, lo), _mm_cmple_ps(det2, hi)),
+                                   _mm_and_ps(_mm_cmpge_ps(rows, lo), _mm_cmple_ps(rows, hi)));
+  if ((_mm_movemask_ps(normal) & 1) == 0) return detail::InverseGeneralScalar(m, tolerance);
+  const __m128 bound = _mm_mul_ps(_mm_set1_ps(tolerance * tolerance), rows);
+  if ((_mm_movemask_ps(_mm_cmpgt_ps(det2, bound)) & 1) == 0) return std::nullopt;
+
+  // 1 / det with the adjugates' signs folded in.
+  const __m128 even = _mm_div_ps(_mm_setr_ps(1.0f, -1.0f, 1.0f, -1.0f), det);
+  const __m128 odd = _mm_xor_ps(even, _mm_set1_ps(-0.0f));
+  const __m128 o0 = _mm_mul_ps(_mm_shuffle_ps(X, Y, _MM_SHUFFLE(1, 3, 1, 3)), even);
+  const __m128 o1 = _mm_mul_ps(_mm_shuffle_ps(X, Y, _MM_SHUFFLE(0, 2, 0, 2)), odd);
+  const __m128 o2 = _mm_mul_ps(_mm_shuffle_ps(Z, W, _MM_SHUFFLE(1, 3, 1, 3)), even);
+  const __m128 o3 = _mm_mul_ps(_mm_shuffle_ps(Z, W, _MM_SHUFFLE(0, 2, 0, 2)), odd);
+  // x * 0 is NaN exactly when x is infinite or NaN.
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 probe = _mm_add_ps(_mm_add_ps(_mm_mul_ps(o0, zero), _mm_mul_ps(o1, zero)),
+                                  _mm_add_ps(_mm_mul_ps(o2, zero), _mm_mul_ps(o3, zero)));
+  if (_mm_movemask_ps(_mm_cmpunord_ps(probe, probe)) != 0) return std::nullopt;
+  matrix4 r;
+  _mm_store_ps(&r._11, o0);
+  _mm_store_ps(&r._21, o1);
+  _mm_store_ps(&r._31, o2);
+  _mm_store_ps(&r._41, o3);
+  return r;
+#else
+  return detail::InverseGeneralScalar(m, tolerance);
+#endif
+}
+
+matrix4 matrix4::NormalMatrix(const matrix4& m) {
+  const point3 r0 = m.GetN(), r1 = m.GetO(), r2 = m.GetA();
+  // Rows of the cofactor matrix; cofactor = det * inverse transpose.
+  point3 c0 = r1 ^ r2, c1 = r2 ^ r0, c2 = r0 ^ r1;
+  const float det = r0 * c0;
+  const float bound = r0.MagSquared() * r1.MagSquared() * r2.MagSquared();
+  float s;
+  if (det * det > 1e-12f * bound && std::isfinite(1.0f / det)) {
+    s = 1.0f / det;
+  } else {
+    const float mx = std::fmax(std::fmax(std::fmax(std::fabs(c0.x), std::fabs(c0.y)),
+                                         std::fmax(std::fabs(c0.z), std::fabs(c1.x))),
+                               std::fmax(std::fmax(std::fabs(c1.y), std::fabs(c1.z)),
+                                         std::fmax(std::fmax(std::fabs(c2.x), std::fabs(c2.y)),
+                                                   std::fabs(c2.z))));
+    s = mx > 0.0f ? (det < 0.0f ? -1.0f : 1.0f) / mx : 0.0f;
+  }
+  c0 *= s;
+  c1 *= s;
+  c2 *= s;
+  return {c0.x, c0.y, c0.z, 0, c1.x, c1.y, c1.z, 0, c2.x, c2.y, c2.z, 0, 0, 0, 0, 1};
+}
+
+bool operator==(const matrix4& a, const matrix4& b) {
+  for (int i = 0; i < 16; ++i)
+    if (a.Data()[i] != b.Data()[i]) return false;
+  return true;
+}
+
+bool ApproxEqual(const matrix4& a, const matrix4& b, float tolerance) {
+  for (int i = 0; i < 16; ++i)
+    if (!ApproxEqual(a.Data()[i], b.Data()[i], tolerance)) return false;
+  return true;
+}
+
+bool IsFinite(const matrix4& m) {
+  for (int i = 0; i < 16; ++i)
+    if (!std::isfinite(m.Data()[i])) return false;
+  return true;
+}
+
+std::ostream& operator<<(std::ostream& os, const matrix4& m) {
+  for (int r = 0; r < 4; ++r) {
+    os << (r == 0 ? "[" : " ");
+    for (int c = 0; c < 4; ++c) os << (c ? " " : "") << m(r, c);
+    os << (r == 3 ? "]" : "\n");
+  }
+  return os;
+}
+
+}  // namespace gimbal

@@ -1,0 +1,22 @@
+# One GoogleTest binary for the library; test files mirror src/ (tests/<module>/<name>_test.cpp).
+find_package(GTest REQUIRED)
+find_package(glm REQUIRED)  # test-only oracle
+include(GoogleTest)
+
+# GIMBAL_TEST_GLOBS narrows the build to some test files while working on them.
+set(GIMBAL_TEST_GLOBS "*/*_test.cpp" CACHE STRING "Test sources to build, relative to tests/")
+list(TRANSFORM GIMBAL_TEST_GLOBS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _globs)
+file(GLOB GIMBAL_TEST_SOURCES CONFIGURE_DEPENDS ${_globs})
+add_executable(gimbal_tests ${GIMBAL_TEST_SOURCES})
+target_include_directories(gimbal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gimbal_tests PRIVATE gimbal::gimbal GTest::gtest GTest::gtest_main glm::glm)
+# GLM in its left-handed, zero-to-one form is the oracle; its SIMD path is not needed here.
+target_compile_definitions(gimbal_tests PRIVATE GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_LEFT_HANDED
+                                                GLM_ENABLE_EXPERIMENTAL)
+gimbal_warnings(gimbal_tests)
+gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60)
+
+if(GIMBAL_BUILD_APPS)
+  add_test(NAME cli.exit_codes
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:gimbal_cli>)
+endif()

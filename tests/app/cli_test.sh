@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The command line's contract: --help and --version exit 0, usage errors exit 2, runtime
+# errors exit 1 with one "gimbal: error:" line on stderr.
+set -u
+gimbal=$1
+fail=0
+expect() {  # expect CODE STDERR_REGEX ARGS...
+  local want=$1 pattern=$2
+  shift 2
+  local err code
+  err=$("$gimbal" "$@" 2>&1 >/dev/null)
+  code=$?
+  if [[ $code != "$want" ]]; then
+    echo "FAIL: gimbal $* exited $code, expected $want"; fail=1
+  elif [[ -n $pattern ]] && ! grep -Eq "$pattern" <<<"$err"; then
+    echo "FAIL: gimbal $*: stderr '$err' does not match '$pattern'"; fail=1
+  else
+    echo "ok: gimbal $* -> $code"
+  fi
+}
+expect 0 "" --help
+expect 0 "" --version
+[[ $("$gimbal" --version) =~ ^gimbal\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || { echo "FAIL: --version output"; fail=1; }
+expect 2 "" 
+expect 2 "" no-such-command
+expect 2 "" pipeline --no-such-flag
+expect 2 "" pipeline --fov not-a-number
+expect 1 "^gimbal: error: --size" pipeline --size 0x10
+expect 1 "^gimbal: error: --fov" pipeline --fov 180
+expect 0 "" pipeline
+lines=$("$gimbal" pipeline --size 3x2 2>&1 >/dev/null | wc -l)
+[[ $lines == 0 ]] || { echo "FAIL: pipeline wrote to stderr"; fail=1; }
+lines=$("$gimbal" pipeline --size bad 2>&1 >/dev/null | wc -l)
+[[ $lines == 1 ]] || { echo "FAIL: a runtime error must be one line, got $lines"; fail=1; }
+exit $fail
