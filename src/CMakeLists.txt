@@ -11,6 +11,7 @@ add_library(gimbal
   math/bsphere3.cpp
   math/color.cpp
   math/matrix4.cpp
+  math/matrix4_avx2.cpp
   math/plane3.cpp
   math/point3.cpp
   math/quat.cpp

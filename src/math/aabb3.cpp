@@ -30,6 +30,7 @@ int aabb3::LongestAxis() const {
 }
 
 std::optional<std::pair<float, float>> aabb3::IntersectRay(const ray3& r) const {
+  if (IsEmpty()) return std::nullopt;  // its infinite slabs would not narrow the interval
   float t0 = r.tMin, t1 = r.tMax;
   for (int axis = 0; axis < 3; ++axis) {
     const float o = r.origin[axis], d = r.dir[axis];

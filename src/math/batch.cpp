@@ -2,6 +2,7 @@
 #include "gimbal/math/batch.hpp"
 
 #include <cstdint>
+#include <limits>
 
 #include "batch_kernels.hpp"
 #include "gimbal/core/check.hpp"
@@ -72,7 +73,9 @@ void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const __m128 m21 = _mm_set1_ps(mat._21), m22 = _mm_set1_ps(mat._22), m23 = _mm_set1_ps(mat._23);
   const __m128 m31 = _mm_set1_ps(mat._31), m32 = _mm_set1_ps(mat._32), m33 = _mm_set1_ps(mat._33);
   const __m128 m41 = _mm_set1_ps(mat._41), m42 = _mm_set1_ps(mat._42), m43 = _mm_set1_ps(mat._43);
-  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
+  const __m128 one = _mm_set1_ps(1.0f);
+  const __m128 lo = _mm_set1_ps(std::numeric_limits<float>::min());
+  const __m128 hi = _mm_set1_ps(std::numeric_limits<float>::max());
 
   for (; i + 4 <= n; i += 4) {
     const float* src = &in[i].x;
@@ -83,10 +86,13 @@ void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
     __m128 Z = Dot3(x, y, z, m13, m23, m33);
     if constexpr (kNormalize) {
       const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(X, X), _mm_mul_ps(Y, Y)), _mm_mul_ps(Z, Z));
-      const __m128 pos = _mm_cmpgt_ps(len2, zero);
-      // Zero length: scale by one, leaving the vector unchanged.
-      const __m128 inv = _mm_or_ps(_mm_and_ps(pos, _mm_div_ps(one, _mm_sqrt_ps(len2))),
-                                   _mm_andnot_ps(pos, one));
+      // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
+      const __m128 inRange = _mm_and_ps(_mm_cmpge_ps(len2, lo), _mm_cmple_ps(len2, hi));
+      if (_mm_movemask_ps(inRange) != 0xF) {
+        for (size_t k = i; k < i + 4; ++k) scalar(k);
+        continue;
+      }
+      const __m128 inv = _mm_div_ps(one, _mm_sqrt_ps(len2));
       X = _mm_mul_ps(X, inv);
       Y = _mm_mul_ps(Y, inv);
       Z = _mm_mul_ps(Z, inv);

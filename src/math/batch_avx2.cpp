@@ -4,6 +4,7 @@
 #include <immintrin.h>
 
 #include <cstdint>
+#include <limits>
 
 #include "batch_kernels.hpp"
 #include "gimbal/math/batch.hpp"
@@ -53,7 +54,9 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
   const __m256 m21 = _mm256_set1_ps(mat._21), m22 = _mm256_set1_ps(mat._22), m23 = _mm256_set1_ps(mat._23);
   const __m256 m31 = _mm256_set1_ps(mat._31), m32 = _mm256_set1_ps(mat._32), m33 = _mm256_set1_ps(mat._33);
   const __m256 m41 = _mm256_set1_ps(mat._41), m42 = _mm256_set1_ps(mat._42), m43 = _mm256_set1_ps(mat._43);
-  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256 half = _mm256_set1_ps(0.5f), threeHalves = _mm256_set1_ps(1.5f);
+  const __m256 lo = _mm256_set1_ps(std::numeric_limits<float>::min());
+  const __m256 hi = _mm256_set1_ps(std::numeric_limits<float>::max());
 
   for (; i + 8 <= n; i += 8) {
     const float* s = &in[i].x;
@@ -66,8 +69,18 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
       Y = _mm256_fmadd_ps(z, m32, _mm256_fmadd_ps(y, m22, _mm256_mul_ps(x, m12)));
       Z = _mm256_fmadd_ps(z, m33, _mm256_fmadd_ps(y, m23, _mm256_mul_ps(x, m13)));
       const __m256 len2 = _mm256_fmadd_ps(Z, Z, _mm256_fmadd_ps(Y, Y, _mm256_mul_ps(X, X)));
-      const __m256 pos = _mm256_cmp_ps(len2, zero, _CMP_GT_OQ);
-      const __m256 inv = _mm256_blendv_ps(one, _mm256_div_ps(one, _mm256_sqrt_ps(len2)), pos);
+      // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
+      const __m256 inRange = _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ),
+                                           _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
+      if (_mm256_movemask_ps(inRange) != 0xFF) {
+        for (size_t k = i; k < i + 8; ++k) out[k] = TransformNormal(in[k], mat);
+        continue;
+      }
+      // rsqrt plus one Newton step (~23 bits) instead of sqrt and divide: this path is
+      // memory-bound only if the arithmetic stays cheap.
+      const __m256 y0 = _mm256_rsqrt_ps(len2);
+      const __m256 halfXy0 = _mm256_mul_ps(_mm256_mul_ps(half, len2), y0);
+      const __m256 inv = _mm256_mul_ps(y0, _mm256_fnmadd_ps(halfXy0, y0, threeHalves));
       X = _mm256_mul_ps(X, inv);
       Y = _mm256_mul_ps(Y, inv);
       Z = _mm256_mul_ps(Z, inv);

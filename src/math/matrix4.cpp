@@ -1,6 +1,9 @@
 // matrix4 builders, inverses and the look-at fallbacks.
 #include "gimbal/math/matrix4.hpp"
 
+#include "gimbal/core/cpu.hpp"
+#include "matrix4_kernels.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -70,8 +73,10 @@ Frame LookAtFrame(const point3& loc, const point3& lookAt, const point3& up) {
     const point3 fallback = std::fabs(f.a.y) < 0.9f ? point3::UnitY() : point3::UnitZ();
     f.o = orthogonal(fallback);
   }
-  f.o.Normalize();
-  f.n = f.o ^ f.a;
+  // One Gram-Schmidt step leaves o slightly off perpendicular when up is close to the view
+  // direction: rebuild it from two cross products so the frame is orthonormal to rounding.
+  f.n = (f.o ^ f.a).Normalized();
+  f.o = f.a ^ f.n;
   return f;
 }
 
@@ -151,39 +156,40 @@ Minors ComputeMinors(const float* a) {
   return k;
 }
 
-float MaxAbs(const float* a) {
-  float m = 0.0f;
-  for (int i = 0; i < 16; ++i) m = std::fmax(m, std::fabs(a[i]));
-  return m;
+// Scales each row by a power of two (exact) so that its largest entry lies in [0.5, 1), which
+// keeps the products of the cofactor expansion inside float's range for any finite matrix.
+// Returns false for a zero row; row r is scaled by 2^-exponents[r].
+bool ScaleRows(const float* in, float* out, int* exponents) {
+  for (int r = 0; r < 4; ++r) {
+    float mx = 0.0f;
+    for (int c = 0; c < 4; ++c) mx = std::fmax(mx, std::fabs(in[4 * r + c]));
+    if (!(mx > 0.0f)) return false;
+    std::frexp(mx, &exponents[r]);
+    for (int c = 0; c < 4; ++c) out[4 * r + c] = std::ldexp(in[4 * r + c], -exponents[r]);
+  }
+  return true;
 }
 
 }  // namespace
 
 float matrix4::Determinant(const matrix4& m) {
-  // Same pre-scaling as the inverse so that huge entries do not overflow the products.
-  const float mx = MaxAbs(m.Data());
-  if (mx == 0.0f) return 0.0f;
-  if (!std::isfinite(mx)) return ComputeMinors(m.Data()).Det();  // inf or NaN propagates
-  int e = 0;
-  std::frexp(mx, &e);
-  const float k = std::ldexp(1.0f, -e);
+  if (!IsFinite(m)) return ComputeMinors(m.Data()).Det();  // inf or NaN propagates
   float a[16];
-  for (int i = 0; i < 16; ++i) a[i] = m.Data()[i] * k;
+  int e[4];
+  if (!ScaleRows(m.Data(), a, e)) return 0.0f;
   const double det = ComputeMinors(a).Det();
-  return static_cast<float>(std::ldexp(det, 4 * e));
+  return static_cast<float>(std::ldexp(det, e[0] + e[1] + e[2] + e[3]));
 }
 
 namespace detail {
 
 std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
-  const float mx = MaxAbs(m.Data());
-  if (!(mx > 0.0f) || !std::isfinite(mx)) return std::nullopt;
-  // Scale by an exact power of two so the largest entry lies in [0.5, 1).
-  int e = 0;
-  std::frexp(mx, &e);
-  const float k = std::ldexp(1.0f, -e);
+  if (!IsFinite(m)) return std::nullopt;
+  // inverse(S M) = inverse(M) S^-1 for the diagonal row scaling S, and Hadamard's ratio below
+  // does not change under row scaling, so the singularity test is unaffected.
   float a[16];
-  for (int i = 0; i < 16; ++i) a[i] = m.Data()[i] * k;
+  int e[4];
+  if (!ScaleRows(m.Data(), a, e)) return std::nullopt;
 
   const Minors c = ComputeMinors(a);
   const float det = c.Det();
@@ -196,8 +202,7 @@ std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
   }
   if (!(det * det > tolerance * tolerance * rows)) return std::nullopt;
 
-  // inverse(M) = k * inverse(k M)
-  const float s = k / det;
+  const float s = 1.0f / det;
   matrix4 r(
       (a[5] * c.c5 - a[6] * c.c4 + a[7] * c.c3) * s,
       (-a[1] * c.c5 + a[2] * c.c4 - a[3] * c.c3) * s,
@@ -215,7 +220,10 @@ std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
       (a[0] * c.c3 - a[1] * c.c1 + a[2] * c.c0) * s,
       (-a[12] * c.s3 + a[13] * c.s1 - a[14] * c.s0) * s,
       (a[8] * c.s3 - a[9] * c.s1 + a[10] * c.s0) * s);
-  // k / det can overflow for matrices with tiny entries far below the largest one.
+  // Undo the row scaling: column j of the inverse is multiplied by row j's scale.
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) r(row, col) = std::ldexp(r(row, col), -e[col]);
+  // Entries can still overflow when the matrix spans more than float's range.
   if (!IsFinite(r)) return std::nullopt;
   return r;
 }
@@ -249,13 +257,6 @@ inline __m128 AllLanesSum(__m128 v) {
   const __m128 t = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
   return _mm_add_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(2, 3, 0, 1)));
 }
-// (sum of a, sum of b, sum of c, sum of d)
-inline __m128 AllLanesSum4(__m128 a, __m128 b, __m128 c, __m128 d) {
-  const __m128 ab = _mm_add_ps(_mm_unpacklo_ps(a, b), _mm_unpackhi_ps(a, b));  // a0+a2 b0+b2 a1+a3 b1+b3
-  const __m128 cd = _mm_add_ps(_mm_unpacklo_ps(c, d), _mm_unpackhi_ps(c, d));
-  return _mm_add_ps(_mm_movelh_ps(ab, cd), _mm_movehl_ps(cd, ab));
-}
-
 }  // namespace
 #endif
 
@@ -264,7 +265,7 @@ inline __m128 AllLanesSum4(__m128 a, __m128 b, __m128 c, __m128 d) {
 //   inverse = [ (|D|A - B D#C)#   (|B|C - D (A#B)#)# ;  (|C|B - A (D#C)#)#   (|A|D - C A#B)# ] / |M|
 // where X# is the adjugate. Same singularity bound as the scalar reference, which also takes
 // over for matrices whose determinant leaves float's normal range.
-std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance) {
+std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolerance) {
 #if GIMBAL_MATH_SSE2
   const __m128 r0 = _mm_load_ps(&m._11), r1 = _mm_load_ps(&m._21);
   const __m128 r2 = _mm_load_ps(&m._31), r3 = _mm_load_ps(&m._41);
@@ -294,21 +295,22 @@ std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance
   const __m128 trace = AllLanesSum(_mm_mul_ps(P, _mm_shuffle_ps(Q, Q, _MM_SHUFFLE(3, 1, 2, 0))));
   const __m128 det = _mm_sub_ps(_mm_add_ps(cross, _mm_shuffle_ps(cross, cross, _MM_SHUFFLE(2, 3, 0, 1))), trace);
 
-  // Hadamard's bound: |det| <= product of the row lengths.
-  const __m128 lengths = AllLanesSum4(_mm_mul_ps(r0, r0), _mm_mul_ps(r1, r1), _mm_mul_ps(r2, r2),
-                                      _mm_mul_ps(r3, r3));
-  const __m128 pairs = _mm_mul_ps(lengths, _mm_shuffle_ps(lengths, lengths, _MM_SHUFFLE(2, 3, 0, 1)));
-  const __m128 rows = _mm_mul_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 0, 3, 2)));
-  const __m128 det2 = _mm_mul_ps(det, det);
-  // Unscaled arithmetic is exact up to rounding unless these left the normal range (entries
-  // all huge or all tiny, or NaN / infinite ones): then the pre-scaled reference decides.
-  const __m128 lo = _mm_set1_ps(std::numeric_limits<float>::min());
-  const __m128 hi = _mm_set1_ps(std::numeric_limits<float>::max());
-  const __m128 normal = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(det2, lo), _mm_cmple_ps(det2, hi)),
-                                   _mm_and_ps(_mm_cmpge_ps(rows, lo), _mm_cmple_ps(rows, hi)));
-  if ((_mm_movemask_ps(normal) & 1) == 0) return detail::InverseGeneralScalar(m, tolerance);
-  const __m128 bound = _mm_mul_ps(_mm_set1_ps(tolerance * tolerance), rows);
-  if ((_mm_movemask_ps(_mm_cmpgt_ps(det2, bound)) & 1) == 0) return std::nullopt;
+  // Hadamard's bound: |det| <= product of the row lengths. The squared lengths come from the
+  // blocks: A*A + B*B holds row 0's in lanes 0-1 and row 1's in lanes 2-3.
+  const __m128 u = _mm_add_ps(_mm_mul_ps(A, A), _mm_mul_ps(B, B));
+  const __m128 v = _mm_add_ps(_mm_mul_ps(C, C), _mm_mul_ps(D, D));
+  const __m128 lengths = _mm_add_ps(_mm_shuffle_ps(u, v, _MM_SHUFFLE(2, 0, 2, 0)),
+                                    _mm_shuffle_ps(u, v, _MM_SHUFFLE(3, 1, 3, 1)));
+  const __m128 pairs = _mm_mul_ps(lengths, _mm_movehl_ps(lengths, lengths));
+  const __m128 rows = _mm_mul_ss(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 1, 1, 1)));
+  const __m128 det2 = _mm_mul_ss(det, det);
+  // The fast path only accepts a clearly invertible matrix whose determinant stayed in float's
+  // normal range. Everything else (singular, all-huge or all-tiny entries, NaN or infinity)
+  // goes to the pre-scaled reference, which decides.
+  const __m128 ok = _mm_and_ps(
+      _mm_cmpgt_ss(det2, _mm_mul_ss(_mm_set_ss(tolerance * tolerance), rows)),
+      _mm_cmpge_ss(det2, _mm_set_ss(std::numeric_limits<float>::min())));
+  if ((_mm_movemask_ps(ok) & 1) == 0) return detail::InverseGeneralScalar(m, tolerance);
 
   // 1 / det with the adjugates' signs folded in.
   const __m128 even = _mm_div_ps(_mm_setr_ps(1.0f, -1.0f, 1.0f, -1.0f), det);
@@ -321,7 +323,8 @@ std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance
   const __m128 zero = _mm_setzero_ps();
   const __m128 probe = _mm_add_ps(_mm_add_ps(_mm_mul_ps(o0, zero), _mm_mul_ps(o1, zero)),
                                   _mm_add_ps(_mm_mul_ps(o2, zero), _mm_mul_ps(o3, zero)));
-  if (_mm_movemask_ps(_mm_cmpunord_ps(probe, probe)) != 0) return std::nullopt;
+  if (_mm_movemask_ps(_mm_cmpunord_ps(probe, probe)) != 0)
+    return detail::InverseGeneralScalar(m, tolerance);
   matrix4 r;
   _mm_store_ps(&r._11, o0);
   _mm_store_ps(&r._21, o1);
@@ -331,6 +334,21 @@ std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance
 #else
   return detail::InverseGeneralScalar(m, tolerance);
 #endif
+}
+
+namespace {
+detail::InverseFn* ChooseInverse() {
+#if defined(__x86_64__)
+  if (ActiveSimdLevel() >= SimdLevel::AVX2) return detail::kInverseGeneralAvx2;
+#endif
+  return detail::InverseGeneralSse2;
+}
+}  // namespace
+
+std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance) {
+  // A function-local static: safe to call during other translation units' static set-up.
+  static detail::InverseFn* const inverse = ChooseInverse();
+  return inverse(m, tolerance);
 }
 
 matrix4 matrix4::NormalMatrix(const matrix4& m) {

@@ -46,18 +46,26 @@ quat quat::FromMatrix(const matrix4& m) {
 }
 
 quat quat::FromTo(const point3& from, const point3& to) {
-  const point3 a = from.Normalized(), b = to.Normalized();
-  if (!(a.MagSquared() > 0.0f) || !(b.MagSquared() > 0.0f)) return quat();
-  const float d = a * b;
-  if (d < -0.999999f) {
-    // Opposite: any perpendicular axis works; take the one least aligned with `a`.
-    point3 axis = a ^ (std::fabs(a.x) < 0.9f ? point3::UnitX() : point3::UnitY());
-    axis.Normalize();
-    return {axis.x, axis.y, axis.z, 0.0f};
+  // In double: near-opposite directions make 1 + a.b cancel, which float cannot afford.
+  const double fl = std::sqrt(double(from.x) * from.x + double(from.y) * from.y + double(from.z) * from.z);
+  const double tl = std::sqrt(double(to.x) * to.x + double(to.y) * to.y + double(to.z) * to.z);
+  if (!(fl > 0.0) || !(tl > 0.0)) return quat();
+  const double ax = from.x / fl, ay = from.y / fl, az = from.z / fl;
+  const double bx = to.x / tl, by = to.y / tl, bz = to.z / tl;
+  const double d = ax * bx + ay * by + az * bz;
+  double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+  double w = 1.0 + d;
+  if (w < 1e-12) {
+    // Opposite: rotate by pi about an axis perpendicular to `from`, the least aligned one.
+    const bool useX = std::fabs(ax) < 0.9;
+    cx = useX ? 0.0 : az;
+    cy = useX ? az : 0.0;
+    cz = useX ? -ay : -ax;
+    w = 0.0;
   }
-  // Half-way construction: q = (a x b, 1 + a.b) normalized, exact for the shortest arc.
-  const point3 c = a ^ b;
-  return quat(c.x, c.y, c.z, 1.0f + d).Normalize();
+  // Half-way construction: q = (a x b, 1 + a.b) normalized is the shortest arc.
+  const double n = std::sqrt(cx * cx + cy * cy + cz * cz + w * w);
+  return {float(cx / n), float(cy / n), float(cz / n), float(w / n)};
 }
 
 matrix4 quat::ToMatrix() const {
@@ -71,10 +79,12 @@ matrix4 quat::ToMatrix() const {
 }
 
 void quat::ToAxisAngle(point3& axis, float& theta) const {
-  const quat q = Normalized();
-  const float s = std::sqrt(std::fmax(0.0f, 1.0f - q.w * q.w));
+  quat q = Normalized();
+  if (q.w < 0.0f) q = -q;  // the same rotation, with the angle in [0, pi]
+  // |(x, y, z)| = sin(theta / 2) without the cancellation of sqrt(1 - w^2) at small angles.
+  const float s = point3(q.x, q.y, q.z).Mag();
   theta = 2.0f * std::atan2(s, q.w);
-  axis = s > 1e-7f ? point3(q.x, q.y, q.z) / s : point3::UnitX();
+  axis = s > 0.0f ? point3(q.x, q.y, q.z) / s : point3::UnitX();
 }
 
 quat quat::Inverse() const {
@@ -111,7 +121,7 @@ quat Slerp(const quat& a, const quat& b, float t) {
   }
   if (d > 0.9995f) return Nlerp(a, end, t);  // nearly equal: sin(theta) is too small to divide by
   const float theta = std::acos(d);
-  const float sinTheta = std::sqrt(1.0f - d * d);
+  const float sinTheta = std::sin(theta);  // not sqrt(1 - d^2): that cancels near d = 1
   const float wa = std::sin((1.0f - t) * theta) / sinTheta;
   const float wb = std::sin(t * theta) / sinTheta;
   return a * wa + end * wb;

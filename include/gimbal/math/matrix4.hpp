@@ -134,8 +134,8 @@ struct alignas(16) matrix4 {
   // Relative singularity bound for InverseGeneral: a matrix counts as singular when
   // |det| <= tolerance * (product of its row lengths), a test independent of the matrix's scale.
   static constexpr float kSingularTolerance = 1e-6f;
-  // General inverse (cofactors, on a copy pre-scaled by a power of two so that huge and tiny
-  // matrices neither overflow nor underflow). Empty when the matrix is singular by the bound
+  // General inverse (cofactors; where the determinant would leave float's range, each row is
+  // first scaled by a power of two, so huge and tiny matrices neither overflow nor underflow). Empty when the matrix is singular by the bound
   // above, or has a NaN or infinite entry; a returned matrix is always finite.
   static std::optional<matrix4> InverseGeneral(const matrix4& m,
                                                float tolerance = kSingularTolerance);
@@ -151,8 +151,12 @@ struct alignas(16) matrix4 {
 inline constexpr matrix4 matrix4::Identity{};
 
 namespace detail {
-// The scalar reference for matrix4::InverseGeneral (whose SSE2 path tests compare with it).
+// The paths behind matrix4::InverseGeneral, which picks SSE2 or AVX2+FMA at run time; tests
+// compare each with the scalar reference.
 std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance);
+std::optional<matrix4> InverseGeneralSse2(const matrix4& m, float tolerance);
+// Requires IsSupported(SimdLevel::AVX2); falls back to the SSE2 path elsewhere.
+std::optional<matrix4> InverseGeneralAvx2(const matrix4& m, float tolerance);
 }  // namespace detail
 
 // out = a * b without temporaries. `out` may alias `a` or `b`.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iosfwd>
+#include <limits>
 
 #include "gimbal/math/scalar.hpp"
 
@@ -26,13 +27,21 @@ struct point3 {
   constexpr float MagSquared() const { return x * x + y * y + z * z; }
   float Mag() const { return std::sqrt(MagSquared()); }
 
-  // Scales to unit length. A zero-length vector is left unchanged (no NaN).
+  // Scales to unit length. A zero-length vector is left unchanged (no NaN), and so are vectors
+  // with an infinite or NaN component. Lengths whose square leaves float's range (beyond about
+  // 1e19 or below 1e-19) are rescaled first, so they normalize too.
   point3& Normalize() {
     const float m2 = MagSquared();
-    if (m2 > 0.0f) *this *= 1.0f / std::sqrt(m2);
-    return *this;
+    if (m2 >= std::numeric_limits<float>::min() && m2 <= std::numeric_limits<float>::max()) {
+      *this *= 1.0f / std::sqrt(m2);
+      return *this;
+    }
+    return NormalizeRescaled();
   }
   point3 Normalized() const { point3 r = *this; return r.Normalize(); }
+
+  // Normalize's slow path for squared lengths outside float's normal range.
+  point3& NormalizeRescaled();
 
   static constexpr point3 Zero() { return {0.0f, 0.0f, 0.0f}; }
   static constexpr point3 UnitX() { return {1.0f, 0.0f, 0.0f}; }

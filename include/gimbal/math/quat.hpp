@@ -30,7 +30,8 @@ struct quat {
   static quat FromTo(const point3& from, const point3& to);
 
   matrix4 ToMatrix() const;
-  // Axis (unit) and angle in [0, 2 pi) of a unit quaternion; the identity gives axis +x, angle 0.
+  // Axis (unit) and angle in [0, pi] (q and -q are the same rotation; the axis flips to keep
+  // the angle there). The identity gives axis +x, angle 0.
   void ToAxisAngle(point3& axis, float& theta) const;
 
   constexpr quat Conjugate() const { return {-x, -y, -z, w}; }
