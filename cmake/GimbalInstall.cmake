@@ -20,6 +20,10 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/gimbalConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/gimbalConfig.cmake ${PROJECT_BINARY_DIR}/gimbalConfigVersion.cmake
         DESTINATION ${GIMBAL_CMAKE_DIR})
 
+# The .pc file locates the prefix from its own folder, so an install moved with
+# `cmake --install --prefix` still works.
+file(RELATIVE_PATH GIMBAL_PC_UP "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
+string(REGEX REPLACE "/$" "" GIMBAL_PC_UP "${GIMBAL_PC_UP}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/gimbal.pc.in ${PROJECT_BINARY_DIR}/gimbal.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/gimbal.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
