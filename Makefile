@@ -1,12 +1,12 @@
 # gimbal's two commands:
 #   make run    install what is missing, build, run the main job on the built-in default
 #   make test   install, build, run every test (release, then ASan + UBSan), check the install
-# and helpers: make build, make asan, make consumer, make bench, make format, make clean.
+# and helpers: make build, make asan, make consumer, make bench, make format(-check), make clean.
 
 JOBS ?= $(shell nproc)
 CMAKE_BUILD = cmake --build --preset
 
-.PHONY: all run test build asan consumer bench format clean bootstrap
+.PHONY: all run test build asan consumer bench format format-check clean bootstrap
 
 all: build
 
@@ -22,6 +22,7 @@ run: build
 
 test: build
 	ctest --preset release -j $(JOBS)
+	$(MAKE) --no-print-directory format-check
 	$(MAKE) --no-print-directory asan
 	$(MAKE) --no-print-directory consumer
 
@@ -38,6 +39,9 @@ bench: build
 
 format:
 	git ls-files '*.hpp' '*.cpp' | xargs clang-format -i
+
+format-check: bootstrap
+	@git ls-files '*.hpp' '*.cpp' | xargs clang-format --dry-run -Werror && echo "format: clean"
 
 clean:
 	rm -rf build

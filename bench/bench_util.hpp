@@ -9,7 +9,7 @@
 namespace gimbal::bench {
 
 struct Ratio {
-  std::string label;     // e.g. "4x4 multiply: gimbal / glm"
+  std::string label;      // e.g. "4x4 multiply: gimbal / glm"
   std::string numerator;  // benchmark names
   std::string denominator;
   double target = 0.0;  // ratio the issue asks for (<= target), 0 for information only

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include <glm/glm.hpp>
-#include <glm/gtc/type_ptr.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include "bench_util.hpp"
 #include "gimbal/math/math.hpp"
@@ -70,7 +70,9 @@ Data& GetData() {
 
 // ---- validation: both sides must compute the same thing before their times mean anything --
 
-bool Near(float a, float b, float tol) { return std::fabs(a - b) <= tol * std::fmax(1.0f, std::fabs(b)); }
+bool Near(float a, float b, float tol) {
+  return std::fabs(a - b) <= tol * std::fmax(1.0f, std::fabs(b));
+}
 
 bool Validate() {
   Data& d = GetData();
@@ -81,7 +83,8 @@ bool Validate() {
     const glm::mat4 ginv = glm::inverse(d.ga[i]);
     if (!inv) return false;
     for (int k = 0; k < 16; ++k) {
-      if (!Near(m.Data()[k], (&g[0][0])[k], 1e-5f) || !Near(inv->Data()[k], (&ginv[0][0])[k], 1e-3f)) {
+      if (!Near(m.Data()[k], (&g[0][0])[k], 1e-5f) ||
+          !Near(inv->Data()[k], (&ginv[0][0])[k], 1e-3f)) {
         std::fprintf(stderr, "validation: matrix %zu entry %d differs\n", i, k);
         return false;
       }
@@ -89,8 +92,9 @@ bool Validate() {
   }
   const matrix4 gimbalView = matrix4::CameraLookAt({1, 2, 3}, {0, 0, 10}, {0, 1, 0}) *
                              matrix4::PerspectiveFovLH(1.0f, 16.0f / 9.0f, 0.1f, 100.0f);
-  const glm::mat4 glmView = glm::perspectiveLH_ZO(1.0f, 16.0f / 9.0f, 0.1f, 100.0f) *
-                            glm::lookAtLH(glm::vec3(1, 2, 3), glm::vec3(0, 0, 10), glm::vec3(0, 1, 0));
+  const glm::mat4 glmView =
+      glm::perspectiveLH_ZO(1.0f, 16.0f / 9.0f, 0.1f, 100.0f) *
+      glm::lookAtLH(glm::vec3(1, 2, 3), glm::vec3(0, 0, 10), glm::vec3(0, 1, 0));
   for (int k = 0; k < 16; ++k)
     if (!Near(gimbalView.Data()[k], (&glmView[0][0])[k], 1e-5f)) return false;
 
@@ -265,9 +269,11 @@ int main(int argc, char** argv) {
       argc, argv, Validate,
       {{"4x4 multiply: gimbal / glm", "Mat4Multiply_gimbal", "Mat4Multiply_glm", 1.0},
        {"general inverse: gimbal / glm", "Inverse_gimbal", "Inverse_glm", 1.0},
-       {"look-at + projection: gimbal / glm", "LookAtProjection_gimbal", "LookAtProjection_glm", 0.0},
+       {"look-at + projection: gimbal / glm", "LookAtProjection_gimbal", "LookAtProjection_glm",
+        0.0},
        {"transform 10M points: gimbal / glm", "TransformPoints_gimbal", "TransformPoints_glm", 1.0},
        {"transform 10M points: gimbal / copy", "TransformPoints_gimbal", "Copy_memcpy", 1.2},
-       {"transform 10M normals: gimbal / glm", "TransformNormals_gimbal", "TransformNormals_glm", 1.0},
+       {"transform 10M normals: gimbal / glm", "TransformNormals_gimbal", "TransformNormals_glm",
+        1.0},
        {"transform 10M normals: gimbal / copy", "TransformNormals_gimbal", "Copy_memcpy", 1.2}});
 }

@@ -33,19 +33,21 @@ int Run(const Options& o) {
 
   const float w = static_cast<float>(width), h = static_cast<float>(height);
   // The cube turns 30 degrees about y and 20 about x, then sits 5 units ahead of the origin.
-  const matrix4 world =
-      matrix4::YRot(DegToRad(30.0f)) * matrix4::XRot(DegToRad(20.0f)) *
-      matrix4::Translation({0.0f, 0.5f, 5.0f});
+  const matrix4 world = matrix4::YRot(DegToRad(30.0f)) * matrix4::XRot(DegToRad(20.0f)) *
+                        matrix4::Translation({0.0f, 0.5f, 5.0f});
   const point3 eye{0.0f, 2.0f, -1.0f}, target{0.0f, 0.5f, 5.0f};
   const matrix4 view = matrix4::CameraLookAt(eye, target, point3::UnitY());
   const matrix4 projection =
       matrix4::ProjectionHorizontalFov(DegToRad(o.fovDegrees), w, h, 0.1f, 100.0f);
   const matrix4 viewport = matrix4::Viewport(w, h);
 
-  std::printf("gimbal pipeline: a unit cube (corners at +-1) seen by a camera at %s looking at %s\n",
-              "(0, 2, -1)", "(0, 0.5, 5)");
-  std::printf("row vectors (v * M), left-handed, depth in [0, 1], %dx%d viewport, "
-              "horizontal fov %.1f degrees\n\n", width, height, double(o.fovDegrees));
+  std::printf(
+      "gimbal pipeline: a unit cube (corners at +-1) seen by a camera at %s looking at %s\n",
+      "(0, 2, -1)", "(0, 0.5, 5)");
+  std::printf(
+      "row vectors (v * M), left-handed, depth in [0, 1], %dx%d viewport, "
+      "horizontal fov %.1f degrees\n\n",
+      width, height, double(o.fovDegrees));
   PrintMatrix("world = YRot(30deg) * XRot(20deg) * Translation(0, 0.5, 5)", world);
   PrintMatrix("view = CameraLookAt(eye, target, +y)", view);
   PrintMatrix("projection = ProjectionHorizontalFov(fov, W, H, 0.1, 100)", projection);
@@ -63,13 +65,13 @@ int Run(const Options& o) {
                          -clip.w <= clip.y && clip.y <= clip.w && 0.0f <= clip.z &&
                          clip.z <= clip.w;
     const point3 screen = clip.Project() * viewport;
-    std::printf("(%4.0f, %4.0f, %4.0f)     (%6.3f, %6.3f, %6.3f)  (%6.3f, %6.3f, %6.3f)  "
-                "(%6.3f, %6.3f, %6.3f, %6.3f)  (%7.2f, %7.2f, %.4f)%s\n",
-                double(object.x), double(object.y), double(object.z), double(inWorld.x),
-                double(inWorld.y), double(inWorld.z), double(inView.x), double(inView.y),
-                double(inView.z), double(clip.x), double(clip.y), double(clip.z), double(clip.w),
-                double(screen.x), double(screen.y), double(screen.z),
-                visible ? "" : "  (outside the view volume)");
+    std::printf(
+        "(%4.0f, %4.0f, %4.0f)     (%6.3f, %6.3f, %6.3f)  (%6.3f, %6.3f, %6.3f)  "
+        "(%6.3f, %6.3f, %6.3f, %6.3f)  (%7.2f, %7.2f, %.4f)%s\n",
+        double(object.x), double(object.y), double(object.z), double(inWorld.x), double(inWorld.y),
+        double(inWorld.z), double(inView.x), double(inView.y), double(inView.z), double(clip.x),
+        double(clip.y), double(clip.z), double(clip.w), double(screen.x), double(screen.y),
+        double(screen.z), visible ? "" : "  (outside the view volume)");
   }
   return 0;
 }

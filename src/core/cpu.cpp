@@ -7,9 +7,12 @@ namespace gimbal {
 
 const char* ToString(SimdLevel level) {
   switch (level) {
-    case SimdLevel::Scalar: return "scalar";
-    case SimdLevel::SSE2: return "sse2";
-    case SimdLevel::AVX2: return "avx2";
+    case SimdLevel::Scalar:
+      return "scalar";
+    case SimdLevel::SSE2:
+      return "sse2";
+    case SimdLevel::AVX2:
+      return "avx2";
   }
   return "?";
 }

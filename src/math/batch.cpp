@@ -63,9 +63,7 @@ template <bool kNormalize>
 void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
   size_t i = 0;
-  auto scalar = [&](size_t k) {
-    out[k] = kNormalize ? TransformNormal(in[k], mat) : in[k] * mat;
-  };
+  auto scalar = [&](size_t k) { out[k] = kNormalize ? TransformNormal(in[k], mat) : in[k] * mat; };
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 16 != 0; ++i) scalar(i);
 
@@ -85,7 +83,8 @@ void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
     __m128 Y = Dot3(x, y, z, m12, m22, m32);
     __m128 Z = Dot3(x, y, z, m13, m23, m33);
     if constexpr (kNormalize) {
-      const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(X, X), _mm_mul_ps(Y, Y)), _mm_mul_ps(Z, Z));
+      const __m128 len2 =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(X, X), _mm_mul_ps(Y, Y)), _mm_mul_ps(Z, Z));
       // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
       const __m128 inRange = _mm_and_ps(_mm_cmpge_ps(len2, lo), _mm_cmple_ps(len2, hi));
       if (_mm_movemask_ps(inRange) != 0xF) {
@@ -127,15 +126,15 @@ void Sse2Normals(const point3* in, point3* out, size_t n, const matrix4& m) {
 }
 
 void Sse2PointsH(const point3* in, point4* out, size_t n, const matrix4& m) {
-  const bool stream = n * sizeof(point4) >= kStreamingStoreBytes &&
-                      reinterpret_cast<uintptr_t>(out) % 16 == 0;
+  const bool stream =
+      n * sizeof(point4) >= kStreamingStoreBytes && reinterpret_cast<uintptr_t>(out) % 16 == 0;
   const __m128 r0 = _mm_loadu_ps(&m._11), r1 = _mm_loadu_ps(&m._21);
   const __m128 r2 = _mm_loadu_ps(&m._31), r3 = _mm_loadu_ps(&m._41);
   for (size_t i = 0; i < n; ++i) {
-    const __m128 v = _mm_add_ps(
-        _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(in[i].x), r0), _mm_mul_ps(_mm_set1_ps(in[i].y), r1)),
-                   _mm_mul_ps(_mm_set1_ps(in[i].z), r2)),
-        r3);
+    const __m128 v = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(in[i].x), r0),
+                                                      _mm_mul_ps(_mm_set1_ps(in[i].y), r1)),
+                                           _mm_mul_ps(_mm_set1_ps(in[i].z), r2)),
+                                r3);
     if (stream) {
       _mm_stream_ps(&out[i].x, v);
     } else {
@@ -158,9 +157,12 @@ const detail::BatchKernels& Kernels(SimdLevel level) {
   GIMBAL_CHECK(IsSupported(level));
 #if defined(__x86_64__)
   switch (level) {
-    case SimdLevel::AVX2: return detail::kAvx2Batch;
-    case SimdLevel::SSE2: return detail::kSse2Batch;
-    case SimdLevel::Scalar: break;
+    case SimdLevel::AVX2:
+      return detail::kAvx2Batch;
+    case SimdLevel::SSE2:
+      return detail::kSse2Batch;
+    case SimdLevel::Scalar:
+      break;
   }
 #endif
   return detail::kScalarBatch;

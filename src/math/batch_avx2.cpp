@@ -28,8 +28,7 @@ GIMBAL_AVX2 inline void Deinterleave8(__m256 a, __m256 b, __m256 c, __m256& x, _
                         _mm256_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
 }
 
-GIMBAL_AVX2 inline void Interleave8(__m256 x, __m256 y, __m256 z, __m256& a, __m256& b,
-                                    __m256& c) {
+GIMBAL_AVX2 inline void Interleave8(__m256 x, __m256 y, __m256 z, __m256& a, __m256& b, __m256& c) {
   a = _mm256_shuffle_ps(_mm256_shuffle_ps(x, y, _MM_SHUFFLE(0, 0, 0, 0)),
                         _mm256_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
   b = _mm256_shuffle_ps(_mm256_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)),
@@ -50,10 +49,14 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 32 != 0; ++i)
       out[i] = kNormalize ? TransformNormal(in[i], mat) : in[i] * mat;
 
-  const __m256 m11 = _mm256_set1_ps(mat._11), m12 = _mm256_set1_ps(mat._12), m13 = _mm256_set1_ps(mat._13);
-  const __m256 m21 = _mm256_set1_ps(mat._21), m22 = _mm256_set1_ps(mat._22), m23 = _mm256_set1_ps(mat._23);
-  const __m256 m31 = _mm256_set1_ps(mat._31), m32 = _mm256_set1_ps(mat._32), m33 = _mm256_set1_ps(mat._33);
-  const __m256 m41 = _mm256_set1_ps(mat._41), m42 = _mm256_set1_ps(mat._42), m43 = _mm256_set1_ps(mat._43);
+  const __m256 m11 = _mm256_set1_ps(mat._11), m12 = _mm256_set1_ps(mat._12),
+               m13 = _mm256_set1_ps(mat._13);
+  const __m256 m21 = _mm256_set1_ps(mat._21), m22 = _mm256_set1_ps(mat._22),
+               m23 = _mm256_set1_ps(mat._23);
+  const __m256 m31 = _mm256_set1_ps(mat._31), m32 = _mm256_set1_ps(mat._32),
+               m33 = _mm256_set1_ps(mat._33);
+  const __m256 m41 = _mm256_set1_ps(mat._41), m42 = _mm256_set1_ps(mat._42),
+               m43 = _mm256_set1_ps(mat._43);
   const __m256 half = _mm256_set1_ps(0.5f), threeHalves = _mm256_set1_ps(1.5f);
   const __m256 lo = _mm256_set1_ps(std::numeric_limits<float>::min());
   const __m256 hi = _mm256_set1_ps(std::numeric_limits<float>::max());
@@ -70,8 +73,8 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
       Z = _mm256_fmadd_ps(z, m33, _mm256_fmadd_ps(y, m23, _mm256_mul_ps(x, m13)));
       const __m256 len2 = _mm256_fmadd_ps(Z, Z, _mm256_fmadd_ps(Y, Y, _mm256_mul_ps(X, X)));
       // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
-      const __m256 inRange = _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ),
-                                           _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
+      const __m256 inRange =
+          _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
       if (_mm256_movemask_ps(inRange) != 0xFF) {
         for (size_t k = i; k < i + 8; ++k) out[k] = TransformNormal(in[k], mat);
         continue;

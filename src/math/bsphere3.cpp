@@ -17,7 +17,9 @@ D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 D3 operator+(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 double Dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-D3 Cross(D3 a, D3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+D3 Cross(D3 a, D3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 D3 ToD3(const point3& p) { return {p.x, p.y, p.z}; }
 
 struct DSphere {
@@ -67,24 +69,28 @@ DSphere From4(D3 a, D3 b, D3 c, D3 d) {
       if (s.r2 > best.r2) best = s;
     return best;
   }
-  const D3 off = (Cross(v, w) * Dot(u, u) + Cross(w, u) * Dot(v, v) + Cross(u, v) * Dot(w, w)) *
-                 (0.5 / det);
+  const D3 off =
+      (Cross(v, w) * Dot(u, u) + Cross(w, u) * Dot(v, v) + Cross(u, v) * Dot(w, w)) * (0.5 / det);
   return {a + off, Dot(off, off)};
 }
 
 DSphere FromSupport(const std::array<D3, 4>& s, int n) {
   switch (n) {
-    case 0: return {};
-    case 1: return {s[0], 0.0};
-    case 2: return From2(s[0], s[1]);
-    case 3: return From3(s[0], s[1], s[2]);
-    default: return From4(s[0], s[1], s[2], s[3]);
+    case 0:
+      return {};
+    case 1:
+      return {s[0], 0.0};
+    case 2:
+      return From2(s[0], s[1]);
+    case 3:
+      return From3(s[0], s[1], s[2]);
+    default:
+      return From4(s[0], s[1], s[2], s[3]);
   }
 }
 
 // Move-to-front Welzl: recursion depth is bounded by the support size (at most 4).
-DSphere Welzl(std::vector<D3>& pts, size_t end, std::array<D3, 4>& support, int ns,
-              double scale2) {
+DSphere Welzl(std::vector<D3>& pts, size_t end, std::array<D3, 4>& support, int ns, double scale2) {
   DSphere s = FromSupport(support, ns);
   if (ns == 4) return s;
   for (size_t i = 0; i < end; ++i) {
@@ -117,9 +123,9 @@ bSphere3 bSphere3::Tight(std::span<const point3> points) {
   }
   std::array<D3, 4> support;
   const DSphere s = Welzl(pts, pts.size(), support, 0, scale2 + 1.0);
-  bSphere3 out(static_cast<float>(std::sqrt(std::max(s.r2, 0.0))),
-               point3(static_cast<float>(s.c.x), static_cast<float>(s.c.y),
-                      static_cast<float>(s.c.z)));
+  bSphere3 out(
+      static_cast<float>(std::sqrt(std::max(s.r2, 0.0))),
+      point3(static_cast<float>(s.c.x), static_cast<float>(s.c.y), static_cast<float>(s.c.z)));
   // Rounding the centre to float can leave boundary points a hair outside: grow to cover.
   float r2 = out.radius * out.radius;
   for (const point3& p : points) r2 = std::max(r2, DistanceSquared(p, out.loc));
@@ -134,7 +140,10 @@ bSphere3 bSphere3::Ritter(std::span<const point3> points) {
     float bestD = -1.0f;
     for (const point3& p : points) {
       const float d = DistanceSquared(p, from);
-      if (d > bestD) { bestD = d; best = &p; }
+      if (d > bestD) {
+        bestD = d;
+        best = &p;
+      }
     }
     return *best;
   };

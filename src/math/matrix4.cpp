@@ -18,6 +18,8 @@ matrix4 matrix4::Translation(const point3& p) {
   return m;
 }
 
+// Matrices read as 4x4 tables here.
+// clang-format off
 matrix4 matrix4::XRot(float theta) {
   const float c = std::cos(theta), s = std::sin(theta);
   return {1, 0, 0, 0, 0, c, s, 0, 0, -s, c, 0, 0, 0, 0, 1};
@@ -52,6 +54,7 @@ matrix4 matrix4::Scale(const point3& s) {
 matrix4 matrix4::YawPitchRollZXY(float yaw, float pitch, float roll) {
   return ZRot(roll) * XRot(pitch) * YRot(yaw);
 }
+// clang-format on
 
 namespace {
 
@@ -82,6 +85,8 @@ Frame LookAtFrame(const point3& loc, const point3& lookAt, const point3& up) {
 
 }  // namespace
 
+// Matrices read as 4x4 tables here.
+// clang-format off
 matrix4 matrix4::ObjectLookAt(const point3& loc, const point3& lookAt, const point3& up) {
   const Frame f = LookAtFrame(loc, lookAt, up);
   return {f.n.x, f.n.y, f.n.z, 0, f.o.x, f.o.y, f.o.z, 0,
@@ -130,6 +135,7 @@ matrix4 matrix4::Transpose(const matrix4& m) {
   return {m._11, m._21, m._31, m._41, m._12, m._22, m._32, m._42,
           m._13, m._23, m._33, m._43, m._14, m._24, m._34, m._44};
 }
+// clang-format on
 
 namespace {
 
@@ -202,6 +208,8 @@ std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
   }
   if (!(det * det > tolerance * tolerance * rows)) return std::nullopt;
 
+  // Matrices read as 4x4 tables here.
+  // clang-format off
   const float s = 1.0f / det;
   matrix4 r(
       (a[5] * c.c5 - a[6] * c.c4 + a[7] * c.c3) * s,
@@ -220,6 +228,7 @@ std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
       (a[0] * c.c3 - a[1] * c.c1 + a[2] * c.c0) * s,
       (-a[12] * c.s3 + a[13] * c.s1 - a[14] * c.s0) * s,
       (a[8] * c.s3 - a[9] * c.s1 + a[10] * c.s0) * s);
+  // clang-format on
   // Undo the row scaling: column j of the inverse is multiplied by row j's scale.
   for (int row = 0; row < 4; ++row)
     for (int col = 0; col < 4; ++col) r(row, col) = std::ldexp(r(row, col), -e[col]);
@@ -262,7 +271,8 @@ inline __m128 AllLanesSum(__m128 v) {
 
 // Blockwise inverse with 2x2 adjugates, M = [A B; C D]:
 //   |M| = |A||D| + |B||C| - tr((A# B)(D# C))
-//   inverse = [ (|D|A - B D#C)#   (|B|C - D (A#B)#)# ;  (|C|B - A (D#C)#)#   (|A|D - C A#B)# ] / |M|
+//   inverse = [ (|D|A - B D#C)#   (|B|C - D (A#B)#)# ;  (|C|B - A (D#C)#)#   (|A|D - C A#B)# ] /
+//   |M|
 // where X# is the adjugate. Same singularity bound as the scalar reference, which also takes
 // over for matrices whose determinant leaves float's normal range.
 std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolerance) {
@@ -274,11 +284,10 @@ std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolera
   const __m128 C = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(1, 0, 1, 0));
   const __m128 D = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(3, 2, 3, 2));
   // (|A|, |B|, |C|, |D|)
-  const __m128 dets = _mm_sub_ps(
-      _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(2, 0, 2, 0)),
-                 _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(3, 1, 3, 1))),
-      _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(3, 1, 3, 1)),
-                 _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(2, 0, 2, 0))));
+  const __m128 dets = _mm_sub_ps(_mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(2, 0, 2, 0)),
+                                            _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(3, 1, 3, 1))),
+                                 _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(3, 1, 3, 1)),
+                                            _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(2, 0, 2, 0))));
   const __m128 detA = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 0, 0, 0));
   const __m128 detB = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(1, 1, 1, 1));
   const __m128 detC = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(2, 2, 2, 2));
@@ -293,7 +302,8 @@ std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolera
   // Everything below stays in all four lanes: no scalar round trips.
   const __m128 cross = _mm_mul_ps(dets, _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 1, 2, 3)));
   const __m128 trace = AllLanesSum(_mm_mul_ps(P, _mm_shuffle_ps(Q, Q, _MM_SHUFFLE(3, 1, 2, 0))));
-  const __m128 det = _mm_sub_ps(_mm_add_ps(cross, _mm_shuffle_ps(cross, cross, _MM_SHUFFLE(2, 3, 0, 1))), trace);
+  const __m128 det =
+      _mm_sub_ps(_mm_add_ps(cross, _mm_shuffle_ps(cross, cross, _MM_SHUFFLE(2, 3, 0, 1))), trace);
 
   // Hadamard's bound: |det| <= product of the row lengths. The squared lengths come from the
   // blocks: A*A + B*B holds row 0's in lanes 0-1 and row 1's in lanes 2-3.
@@ -307,9 +317,9 @@ std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolera
   // The fast path only accepts a clearly invertible matrix whose determinant stayed in float's
   // normal range. Everything else (singular, all-huge or all-tiny entries, NaN or infinity)
   // goes to the pre-scaled reference, which decides.
-  const __m128 ok = _mm_and_ps(
-      _mm_cmpgt_ss(det2, _mm_mul_ss(_mm_set_ss(tolerance * tolerance), rows)),
-      _mm_cmpge_ss(det2, _mm_set_ss(std::numeric_limits<float>::min())));
+  const __m128 ok =
+      _mm_and_ps(_mm_cmpgt_ss(det2, _mm_mul_ss(_mm_set_ss(tolerance * tolerance), rows)),
+                 _mm_cmpge_ss(det2, _mm_set_ss(std::numeric_limits<float>::min())));
   if ((_mm_movemask_ps(ok) & 1) == 0) return detail::InverseGeneralScalar(m, tolerance);
 
   // 1 / det with the adjugates' signs folded in.
@@ -361,11 +371,11 @@ matrix4 matrix4::NormalMatrix(const matrix4& m) {
   if (det * det > 1e-12f * bound && std::isfinite(1.0f / det)) {
     s = 1.0f / det;
   } else {
-    const float mx = std::fmax(std::fmax(std::fmax(std::fabs(c0.x), std::fabs(c0.y)),
-                                         std::fmax(std::fabs(c0.z), std::fabs(c1.x))),
-                               std::fmax(std::fmax(std::fabs(c1.y), std::fabs(c1.z)),
-                                         std::fmax(std::fmax(std::fabs(c2.x), std::fabs(c2.y)),
-                                                   std::fabs(c2.z))));
+    const float mx = std::fmax(
+        std::fmax(std::fmax(std::fabs(c0.x), std::fabs(c0.y)),
+                  std::fmax(std::fabs(c0.z), std::fabs(c1.x))),
+        std::fmax(std::fmax(std::fabs(c1.y), std::fabs(c1.z)),
+                  std::fmax(std::fmax(std::fabs(c2.x), std::fabs(c2.y)), std::fabs(c2.z))));
     s = mx > 0.0f ? (det < 0.0f ? -1.0f : 1.0f) / mx : 0.0f;
   }
   c0 *= s;

@@ -39,17 +39,18 @@ GIMBAL_AVX2 inline __m256 MulAdj2(__m256 a, __m256 b) {
 }
 // Each lane's 2x2 determinant, broadcast across that lane.
 GIMBAL_AVX2 inline __m256 Det2(__m256 v) {
-  const __m256 t = _mm256_mul_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(0, 1, 2, 3)));  // ad bc cb da
+  const __m256 t =
+      _mm256_mul_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(0, 1, 2, 3)));  // ad bc cb da
   const __m256 d = _mm256_sub_ps(t, _mm256_shuffle_ps(t, t, _MM_SHUFFLE(1, 1, 1, 1)));
   return _mm256_shuffle_ps(d, d, _MM_SHUFFLE(0, 0, 0, 0));
 }
 GIMBAL_AVX2 inline __m256 SwapHalves(__m256 v) { return _mm256_permute2f128_ps(v, v, 0x01); }
 
 GIMBAL_AVX2 std::optional<matrix4> InverseGeneralAvx2Impl(const matrix4& m, float tolerance) {
-  const __m256 r02 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&m._11)),
-                                          _mm_load_ps(&m._31), 1);
-  const __m256 r13 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&m._21)),
-                                          _mm_load_ps(&m._41), 1);
+  const __m256 r02 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&m._11)), _mm_load_ps(&m._31), 1);
+  const __m256 r13 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&m._21)), _mm_load_ps(&m._41), 1);
   const __m256 AC = _mm256_shuffle_ps(r02, r13, _MM_SHUFFLE(1, 0, 1, 0));
   const __m256 BD = _mm256_shuffle_ps(r02, r13, _MM_SHUFFLE(3, 2, 3, 2));
   const __m256 AD = _mm256_blend_ps(AC, BD, 0xF0);
@@ -62,14 +63,14 @@ GIMBAL_AVX2 std::optional<matrix4> InverseGeneralAvx2Impl(const matrix4& m, floa
   const __m256 YZ = _mm256_fmsub_ps(detBC, CB, MulAdj2(DA, PQ));
 
   // |M| = |A||D| + |B||C| - tr(PQ), in every lane (tr(QP) = tr(PQ) fills the upper half).
-  const __m256 t = _mm256_mul_ps(PQ, _mm256_shuffle_ps(SwapHalves(PQ), SwapHalves(PQ),
-                                                       _MM_SHUFFLE(3, 1, 2, 0)));
+  const __m256 t =
+      _mm256_mul_ps(PQ, _mm256_shuffle_ps(SwapHalves(PQ), SwapHalves(PQ), _MM_SHUFFLE(3, 1, 2, 0)));
   const __m256 t2 = _mm256_add_ps(t, _mm256_shuffle_ps(t, t, _MM_SHUFFLE(1, 0, 3, 2)));
   const __m256 trace = _mm256_add_ps(t2, _mm256_shuffle_ps(t2, t2, _MM_SHUFFLE(2, 3, 0, 1)));
   // The halves sum the trace in different orders: use the low half's value everywhere so that
   // all four output rows are divided by the same determinant.
-  const __m256 detHalves = _mm256_sub_ps(
-      _mm256_fmadd_ps(detAD, detDA, _mm256_mul_ps(detBC, SwapHalves(detBC))), trace);
+  const __m256 detHalves =
+      _mm256_sub_ps(_mm256_fmadd_ps(detAD, detDA, _mm256_mul_ps(detBC, SwapHalves(detBC))), trace);
   const __m256 det = _mm256_permute2f128_ps(detHalves, detHalves, 0x00);
 
   // Hadamard's bound from the blocks: AD*AD + BC*BC holds rows 0, 1 (low) and 3, 2 (high).

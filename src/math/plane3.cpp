@@ -7,10 +7,14 @@ namespace gimbal {
 
 const char* ToString(PlaneSide side) {
   switch (side) {
-    case PlaneSide::Front: return "front";
-    case PlaneSide::Back: return "back";
-    case PlaneSide::Coplanar: return "coplanar";
-    case PlaneSide::Spanning: return "spanning";
+    case PlaneSide::Front:
+      return "front";
+    case PlaneSide::Back:
+      return "back";
+    case PlaneSide::Coplanar:
+      return "coplanar";
+    case PlaneSide::Spanning:
+      return "spanning";
   }
   return "?";
 }

@@ -19,8 +19,7 @@ quat quat::YawPitchRollZXY(float yaw, float pitch, float roll) {
 }
 
 quat quat::FromMatrix(const matrix4& m) {
-  const point3 r0 = m.GetN().Normalized(), r1 = m.GetO().Normalized(),
-               r2 = m.GetA().Normalized();
+  const point3 r0 = m.GetN().Normalized(), r1 = m.GetO().Normalized(), r2 = m.GetA().Normalized();
   // Row-vector matrix R^T of the column rotation R: R(i, j) = r_j[i].
   const float m00 = r0.x, m11 = r1.y, m22 = r2.z;
   const float trace = m00 + m11 + m22;
@@ -47,7 +46,8 @@ quat quat::FromMatrix(const matrix4& m) {
 
 quat quat::FromTo(const point3& from, const point3& to) {
   // In double: near-opposite directions make 1 + a.b cancel, which float cannot afford.
-  const double fl = std::sqrt(double(from.x) * from.x + double(from.y) * from.y + double(from.z) * from.z);
+  const double fl =
+      std::sqrt(double(from.x) * from.x + double(from.y) * from.y + double(from.z) * from.z);
   const double tl = std::sqrt(double(to.x) * to.x + double(to.y) * to.y + double(to.z) * to.z);
   if (!(fl > 0.0) || !(tl > 0.0)) return quat();
   const double ax = from.x / fl, ay = from.y / fl, az = from.z / fl;
@@ -68,6 +68,8 @@ quat quat::FromTo(const point3& from, const point3& to) {
   return {float(cx / n), float(cy / n), float(cz / n), float(w / n)};
 }
 
+// Matrices read as 4x4 tables here.
+// clang-format off
 matrix4 quat::ToMatrix() const {
   const float xx = x * x, yy = y * y, zz = z * z;
   const float xy = x * y, xz = x * z, yz = y * z, wx = w * x, wy = w * y, wz = w * z;
@@ -77,6 +79,7 @@ matrix4 quat::ToMatrix() const {
           2 * (xz + wy),     2 * (yz - wx),     1 - 2 * (xx + yy), 0,
           0,                 0,                 0,                 1};
 }
+// clang-format on
 
 void quat::ToAxisAngle(point3& axis, float& theta) const {
   quat q = Normalized();

@@ -32,7 +32,8 @@ std::vector<matrix4> Inputs() {
     matrix4 m;
     for (int k = 0; k < 16; ++k) m.Data()[k] = rng.Uniform(-2.0f, 2.0f);
     out.push_back(m);
-    out.push_back(matrix4::Scale({rng.Uniform(0.1f, 5.0f), rng.Uniform(0.1f, 5.0f), rng.Uniform(0.1f, 5.0f)}) *
+    out.push_back(matrix4::Scale(
+                      {rng.Uniform(0.1f, 5.0f), rng.Uniform(0.1f, 5.0f), rng.Uniform(0.1f, 5.0f)}) *
                   rng.Rigid());
   }
   out.push_back(matrix4::PerspectiveFovLH(1.0f, 1.5f, 0.01f, 1e4f));

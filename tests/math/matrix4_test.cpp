@@ -172,7 +172,8 @@ float MaxAbsDiff(const matrix4& a, const matrix4& b) {
 }
 
 void ExpectRows(const matrix4& m, const point4 (&rows)[4], float tol) {
-  for (int r = 0; r < 4; ++r) EXPECT_TRUE(ApproxEqual(m.Row(r), rows[r], tol)) << "row " << r << "\n" << m;
+  for (int r = 0; r < 4; ++r)
+    EXPECT_TRUE(ApproxEqual(m.Row(r), rows[r], tol)) << "row " << r << "\n" << m;
 }
 
 float Cosf(double t) { return static_cast<float>(std::cos(t)); }
@@ -220,17 +221,16 @@ TEST(Matrix4ClosedForm, AxisAngleRows) {
     const point3 raw = rng.Point(3.0f);
     if (raw.MagSquared() < 1e-2f) continue;
     const double t = rng.Angle() * 2.0f;
-    const double len = std::sqrt(static_cast<double>(raw.x) * raw.x +
-                                 static_cast<double>(raw.y) * raw.y +
-                                 static_cast<double>(raw.z) * raw.z);
+    const double len =
+        std::sqrt(static_cast<double>(raw.x) * raw.x + static_cast<double>(raw.y) * raw.y +
+                  static_cast<double>(raw.z) * raw.z);
     const double x = raw.x / len, y = raw.y / len, z = raw.z / len;
     const double c = std::cos(t), s = std::sin(t), C = 1.0 - c;
     auto f = [](double v) { return static_cast<float>(v); };
-    const point4 rows[4] = {
-        {f(x * x * C + c), f(x * y * C + z * s), f(x * z * C - y * s), 0},
-        {f(y * x * C - z * s), f(y * y * C + c), f(y * z * C + x * s), 0},
-        {f(z * x * C + y * s), f(z * y * C - x * s), f(z * z * C + c), 0},
-        {0, 0, 0, 1}};
+    const point4 rows[4] = {{f(x * x * C + c), f(x * y * C + z * s), f(x * z * C - y * s), 0},
+                            {f(y * x * C - z * s), f(y * y * C + c), f(y * z * C + x * s), 0},
+                            {f(z * x * C + y * s), f(z * y * C - x * s), f(z * z * C + c), 0},
+                            {0, 0, 0, 1}};
     // The axis is normalized internally: raw length must not matter.
     ExpectRows(matrix4::AxisAngle(raw, static_cast<float>(t)), rows, 2e-6f);
   }
@@ -300,9 +300,9 @@ TEST(Matrix4ClosedForm, OrthoLH) {
   const float w = 8.0f, h = 6.0f, zn = 1.0f, zf = 21.0f;
   const matrix4 m = matrix4::OrthoLH(w, h, zn, zf);
   // D3DXMatrixOrthoLH.
-  ExpectRows(m, {{2 / w, 0, 0, 0}, {0, 2 / h, 0, 0}, {0, 0, 1 / (zf - zn), 0},
-                 {0, 0, zn / (zn - zf), 1}},
-             1e-7f);
+  ExpectRows(
+      m, {{2 / w, 0, 0, 0}, {0, 2 / h, 0, 0}, {0, 0, 1 / (zf - zn), 0}, {0, 0, zn / (zn - zf), 1}},
+      1e-7f);
   EXPECT_TRUE(ApproxEqual(TransformCoord(point3(w / 2, h / 2, zn), m), point3(1, 1, 0), 1e-6f));
   EXPECT_TRUE(ApproxEqual(TransformCoord(point3(-w / 2, -h / 2, zf), m), point3(-1, -1, 1), 1e-6f));
   EXPECT_TRUE(ApproxEqual(TransformCoord(point3(0, 0, 11), m), point3(0, 0, 0.5f), 1e-6f));
@@ -472,7 +472,9 @@ TEST(Matrix4VsDouble, ResidualScalesWithCondition) {
     if (!inv) continue;  // may count as singular near the bound
     ++checked;
     const double res = MaxAbsDiff(m * *inv, matrix4::Identity);
-    EXPECT_LT(res, 1e-6 * cond + 1e-6) << i << " cond " << cond << "\n" << m << "\ninverse\n" << *inv;
+    EXPECT_LT(res, 1e-6 * cond + 1e-6) << i << " cond " << cond << "\n"
+                                       << m << "\ninverse\n"
+                                       << *inv;
   }
   EXPECT_GT(checked, 4500);
 }
@@ -733,8 +735,8 @@ TEST(Matrix4Degenerate, LookAtUpParallelToView) {
   Rng rng(601);
   for (int i = 0; i < 200; ++i) {
     const point3 dir = rng.UnitVector() * rng.Uniform(0.1f, 20.0f);
-    ExpectProperFrame(loc, loc + dir, dir * 3.0f);    // parallel
-    ExpectProperFrame(loc, loc + dir, -dir * 0.5f);   // anti-parallel
+    ExpectProperFrame(loc, loc + dir, dir * 3.0f);   // parallel
+    ExpectProperFrame(loc, loc + dir, -dir * 0.5f);  // anti-parallel
     // Nearly parallel within 1e-7 radians.
     const point3 perp = (dir ^ rng.UnitVector()).Normalized();
     const point3 d = dir.Normalized();
@@ -800,8 +802,7 @@ TEST(Matrix4Degenerate, SingularMatricesHaveNoInverse) {
     combo.SetRow(s, base.Row(r) * 0.75f + base.Row(t) * -1.5f);
     EXPECT_FALSE(matrix4::InverseGeneral(combo).has_value()) << combo;
     // Rank 3 planar projections: flatten then rotate, and a shadow matrix.
-    const matrix4 flat =
-        rng.Rigid() * matrix4::Scale(point3(1.0f, 1.0f, 0.0f)) * rng.Rigid();
+    const matrix4 flat = rng.Rigid() * matrix4::Scale(point3(1.0f, 1.0f, 0.0f)) * rng.Rigid();
     EXPECT_FALSE(matrix4::InverseGeneral(flat).has_value()) << flat;
     const point3 n = rng.UnitVector();
     const point4 plane(n, rng.Uniform(-2, 2)), light(rng.Point(), 1.0f);
@@ -811,7 +812,8 @@ TEST(Matrix4Degenerate, SingularMatricesHaveNoInverse) {
       for (int b = 0; b < 4; ++b) shadow(a, b) = (a == b ? pl : 0.0f) - plane[a] * light[b];
     EXPECT_FALSE(matrix4::InverseGeneral(shadow).has_value()) << shadow;
     // The light is projected to nothing: the matrix really is rank 3.
-    EXPECT_LT(std::fabs((light * shadow).Xyz().Mag()), 1e-3f * (1.0f + std::fabs(pl)) * light.Xyz().Mag());
+    EXPECT_LT(std::fabs((light * shadow).Xyz().Mag()),
+              1e-3f * (1.0f + std::fabs(pl)) * light.Xyz().Mag());
   }
   const matrix4 zero(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
   EXPECT_FALSE(matrix4::InverseGeneral(zero).has_value());
@@ -822,7 +824,8 @@ TEST(Matrix4Degenerate, NearSingularHasNoInverse) {
   for (int i = 0; i < 200; ++i) {
     matrix4 m = WellConditioned(rng);
     const float eps = i % 2 ? 1e-9f : 1e-7f;
-    const point4 noise(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    const point4 noise(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1),
+                       rng.Uniform(-1, 1));
     m.SetRow(2, m.Row(0) + noise * eps);
     EXPECT_FALSE(matrix4::InverseGeneral(m).has_value()) << m;
   }
@@ -832,7 +835,8 @@ TEST(Matrix4Degenerate, ModeratelyConditionedIsInverted) {
   Rng rng(605);
   for (int i = 0; i < 200; ++i) {
     matrix4 m = WellConditioned(rng, 10.0);
-    const point4 noise(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    const point4 noise(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1),
+                       rng.Uniform(-1, 1));
     const point4 base = m.Row(3);
     m.SetRow(1, base + noise * 1e-3f);
     // det is linear in the perturbation: rescale it so |det| / Hadamard is about 1e-3.
@@ -897,7 +901,8 @@ TEST(Matrix4Degenerate, NormalMatrixOfFlatteningScale) {
   for (int i = 0; i < 100; ++i) {
     const matrix4 r = rng.Rigid();
     // Flatten z: the surface becomes the plane spanned by r's n and o; its normal is r's a.
-    const matrix4 m = matrix4::Scale(point3(rng.Uniform(0.5f, 2.0f), rng.Uniform(0.5f, 2.0f), 0.0f)) * r;
+    const matrix4 m =
+        matrix4::Scale(point3(rng.Uniform(0.5f, 2.0f), rng.Uniform(0.5f, 2.0f), 0.0f)) * r;
     const matrix4 nm = matrix4::NormalMatrix(m);
     EXPECT_TRUE(IsFinite(nm)) << nm;
     const point3 n = TransformNormal(point3::UnitZ(), nm);

@@ -103,15 +103,19 @@ TEST(Quat, FromMatrixRoundTripsRandom) {
 
 TEST(Quat, FromMatrixRoundTripsNearZeroAndPi) {
   Rng rng(704);
-  const point3 axes[] = {point3::UnitX(), point3::UnitY(), point3::UnitZ(), -point3::UnitX(),
-                         point3(1, 1, 0).Normalized(), point3(1, -1, 1).Normalized()};
-  const float angles[] = {0.0f, 1e-6f, 1e-4f, -1e-3f, kPi - 1e-3f, kPi - 1e-4f, kPi, -kPi,
-                          kPi + 1e-4f};
+  const point3 axes[] = {point3::UnitX(),
+                         point3::UnitY(),
+                         point3::UnitZ(),
+                         -point3::UnitX(),
+                         point3(1, 1, 0).Normalized(),
+                         point3(1, -1, 1).Normalized()};
+  const float angles[] = {0.0f,        1e-6f, 1e-4f, -1e-3f,     kPi - 1e-3f,
+                          kPi - 1e-4f, kPi,   -kPi,  kPi + 1e-4f};
   auto check = [](const point3& axis, float t) {
     const quat q = quat::AxisAngle(axis, t);
     const quat back = quat::FromMatrix(q.ToMatrix());
-    EXPECT_TRUE(SameRotation(back, q, 2e-6f)) << "axis " << axis << " angle " << t << ": " << q
-                                              << " -> " << back;
+    EXPECT_TRUE(SameRotation(back, q, 2e-6f))
+        << "axis " << axis << " angle " << t << ": " << q << " -> " << back;
     EXPECT_TRUE(IsFinite(back));
     // Compare as matrices too: the rotation itself, independent of sign.
     EXPECT_LT(MaxAbsDiff(back.ToMatrix(), q.ToMatrix()), 4e-6f);
@@ -156,7 +160,8 @@ TEST(Quat, ProductOrderMatchesMatrices) {
     }
   }
   // Quarter turn about z, then about x: x -> y -> z.
-  const quat z = quat::AxisAngle(point3::UnitZ(), kHalfPi), x = quat::AxisAngle(point3::UnitX(), kHalfPi);
+  const quat z = quat::AxisAngle(point3::UnitZ(), kHalfPi),
+             x = quat::AxisAngle(point3::UnitX(), kHalfPi);
   EXPECT_TRUE(ApproxEqual((z * x).Rotate(point3::UnitX()), point3::UnitZ(), 1e-6f));
 }
 
@@ -367,7 +372,8 @@ TEST(QuatFromTo, IdenticalOppositeAndZero) {
 // Shortest arc computed in double, rounded to a float quaternion: shows what float can hold.
 quat FromToDouble(const point3& from, const point3& to) {
   const double ax = from.x, ay = from.y, az = from.z, bx = to.x, by = to.y, bz = to.z;
-  const double la = std::sqrt(ax * ax + ay * ay + az * az), lb = std::sqrt(bx * bx + by * by + bz * bz);
+  const double la = std::sqrt(ax * ax + ay * ay + az * az),
+               lb = std::sqrt(bx * bx + by * by + bz * bz);
   const double cx = (ay * bz - az * by) / (la * lb), cy = (az * bx - ax * bz) / (la * lb),
                cz = (ax * by - ay * bx) / (la * lb);
   const double w = 1.0 + (ax * bx + ay * by + az * bz) / (la * lb);
@@ -386,8 +392,9 @@ TEST(QuatFromTo, NearlyOpposite) {
       const point3 f = rng.UnitVector();
       const point3 perp = (f ^ rng.UnitVector()).Normalized();
       if (!(perp.MagSquared() > 0.5f)) continue;
-      const point3 t = (-f * static_cast<float>(std::cos(delta)) +
-                        perp * static_cast<float>(std::sin(delta))).Normalized();
+      const point3 t =
+          (-f * static_cast<float>(std::cos(delta)) + perp * static_cast<float>(std::sin(delta)))
+              .Normalized();
       const quat q = quat::FromTo(f, t);
       ASSERT_TRUE(IsFinite(q));
       worst = std::fmax(worst, (q.Rotate(f) - t).Mag());
@@ -418,7 +425,8 @@ TEST(Quat, ToAxisAngleRoundTrip) {
     // The angle comes back in [0, pi]: beyond pi, the same rotation about the opposite axis.
     const bool flipped = t > kPi;
     EXPECT_NEAR(th, flipped ? kTwoPi - t : t, 2e-5f);
-    EXPECT_TRUE(ApproxEqual(a, flipped ? -axis : axis, 2e-5f)) << axis << " -> " << a << " angle " << t;
+    EXPECT_TRUE(ApproxEqual(a, flipped ? -axis : axis, 2e-5f))
+        << axis << " -> " << a << " angle " << t;
     // Negative angles come back as the opposite axis with a positive angle.
     quat::AxisAngle(axis, -t).ToAxisAngle(a, th);
     EXPECT_GE(th, 0.0f);

@@ -23,8 +23,16 @@ struct aabb3 {
   static aabb3 FromPoints(std::span<const point3> points);
 
   constexpr bool IsEmpty() const { return min.x > max.x || min.y > max.y || min.z > max.z; }
-  constexpr aabb3& Expand(const point3& p) { min = Min(min, p); max = Max(max, p); return *this; }
-  constexpr aabb3& Expand(const aabb3& b) { min = Min(min, b.min); max = Max(max, b.max); return *this; }
+  constexpr aabb3& Expand(const point3& p) {
+    min = Min(min, p);
+    max = Max(max, p);
+    return *this;
+  }
+  constexpr aabb3& Expand(const aabb3& b) {
+    min = Min(min, b.min);
+    max = Max(max, b.max);
+    return *this;
+  }
 
   constexpr point3 Center() const { return (min + max) * 0.5f; }
   constexpr point3 Extent() const { return max - min; }

@@ -14,13 +14,35 @@ struct color3 {
   constexpr color3() = default;
   constexpr color3(float r_, float g_, float b_) : r(r_), g(g_), b(b_) {}
 
-  constexpr color3& operator+=(const color3& c) { r += c.r; g += c.g; b += c.b; return *this; }
-  constexpr color3& operator-=(const color3& c) { r -= c.r; g -= c.g; b -= c.b; return *this; }
-  constexpr color3& operator*=(const color3& c) { r *= c.r; g *= c.g; b *= c.b; return *this; }
-  constexpr color3& operator*=(float s) { r *= s; g *= s; b *= s; return *this; }
+  constexpr color3& operator+=(const color3& c) {
+    r += c.r;
+    g += c.g;
+    b += c.b;
+    return *this;
+  }
+  constexpr color3& operator-=(const color3& c) {
+    r -= c.r;
+    g -= c.g;
+    b -= c.b;
+    return *this;
+  }
+  constexpr color3& operator*=(const color3& c) {
+    r *= c.r;
+    g *= c.g;
+    b *= c.b;
+    return *this;
+  }
+  constexpr color3& operator*=(float s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    return *this;
+  }
 
   // Each channel clamped to [0, 1] (NaN becomes 0).
-  constexpr color3 Saturated() const { return {gimbal::Saturate(r), gimbal::Saturate(g), gimbal::Saturate(b)}; }
+  constexpr color3 Saturated() const {
+    return {gimbal::Saturate(r), gimbal::Saturate(g), gimbal::Saturate(b)};
+  }
   constexpr color3& Saturate() { return *this = Saturated(); }
   // A8R8G8B8 with alpha 255 (see color4::MakeDWord).
   uint32_t MakeDWord() const;
@@ -38,12 +60,38 @@ struct color4 {
 
   constexpr color3 Rgb() const { return {r, g, b}; }
 
-  constexpr color4& operator+=(const color4& c) { r += c.r; g += c.g; b += c.b; a += c.a; return *this; }
-  constexpr color4& operator-=(const color4& c) { r -= c.r; g -= c.g; b -= c.b; a -= c.a; return *this; }
-  constexpr color4& operator*=(const color4& c) { r *= c.r; g *= c.g; b *= c.b; a *= c.a; return *this; }
-  constexpr color4& operator*=(float s) { r *= s; g *= s; b *= s; a *= s; return *this; }
+  constexpr color4& operator+=(const color4& c) {
+    r += c.r;
+    g += c.g;
+    b += c.b;
+    a += c.a;
+    return *this;
+  }
+  constexpr color4& operator-=(const color4& c) {
+    r -= c.r;
+    g -= c.g;
+    b -= c.b;
+    a -= c.a;
+    return *this;
+  }
+  constexpr color4& operator*=(const color4& c) {
+    r *= c.r;
+    g *= c.g;
+    b *= c.b;
+    a *= c.a;
+    return *this;
+  }
+  constexpr color4& operator*=(float s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    a *= s;
+    return *this;
+  }
 
-  constexpr color4 Saturated() const { return {gimbal::Saturate(r), gimbal::Saturate(g), gimbal::Saturate(b), gimbal::Saturate(a)}; }
+  constexpr color4 Saturated() const {
+    return {gimbal::Saturate(r), gimbal::Saturate(g), gimbal::Saturate(b), gimbal::Saturate(a)};
+  }
   constexpr color4& Saturate() { return *this = Saturated(); }
 
   // Packs as D3DCOLOR: A8R8G8B8, (a << 24) | (r << 16) | (g << 8) | b. Channels are saturated
@@ -61,7 +109,9 @@ constexpr color3 operator*(color3 a, const color3& b) { return a *= b; }
 constexpr color3 operator*(color3 a, float s) { return a *= s; }
 constexpr color3 operator*(float s, color3 a) { return a *= s; }
 constexpr color3 operator/(color3 a, float s) { return a *= 1.0f / s; }
-constexpr bool operator==(const color3& a, const color3& b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+constexpr bool operator==(const color3& a, const color3& b) {
+  return a.r == b.r && a.g == b.g && a.b == b.b;
+}
 constexpr color3 Lerp(const color3& a, const color3& b, float t) { return a + (b - a) * t; }
 
 constexpr color4 operator+(color4 a, const color4& b) { return a += b; }

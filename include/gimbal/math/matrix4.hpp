@@ -31,6 +31,8 @@ struct alignas(16) matrix4 {
   float _31, _32, _33, _34;
   float _41, _42, _43, _44;
 
+  // Matrices read as 4x4 tables here.
+  // clang-format off
   // Default construction gives the identity.
   constexpr matrix4()
       : _11(1), _12(0), _13(0), _14(0), _21(0), _22(1), _23(0), _24(0),
@@ -42,6 +44,7 @@ struct alignas(16) matrix4 {
                     float in41, float in42, float in43, float in44)
       : _11(in11), _12(in12), _13(in13), _14(in14), _21(in21), _22(in22), _23(in23), _24(in24),
         _31(in31), _32(in32), _33(in33), _34(in34), _41(in41), _42(in42), _43(in43), _44(in44) {}
+  // clang-format on
 
   static const matrix4 Identity;
 
@@ -56,7 +59,10 @@ struct alignas(16) matrix4 {
   }
   void SetRow(int row, const point4& v) {
     float* r = Data() + row * 4;
-    r[0] = v.x; r[1] = v.y; r[2] = v.z; r[3] = v.w;
+    r[0] = v.x;
+    r[1] = v.y;
+    r[2] = v.z;
+    r[3] = v.w;
   }
 
   // The seed's axis accessors: n, o, a are rows 1..3, the location is row 4.
@@ -64,10 +70,26 @@ struct alignas(16) matrix4 {
   point3 GetO() const { return {_21, _22, _23}; }
   point3 GetA() const { return {_31, _32, _33}; }
   point3 GetLoc() const { return {_41, _42, _43}; }
-  void SetN(const point3& v) { _11 = v.x; _12 = v.y; _13 = v.z; }
-  void SetO(const point3& v) { _21 = v.x; _22 = v.y; _23 = v.z; }
-  void SetA(const point3& v) { _31 = v.x; _32 = v.y; _33 = v.z; }
-  void SetLoc(const point3& v) { _41 = v.x; _42 = v.y; _43 = v.z; }
+  void SetN(const point3& v) {
+    _11 = v.x;
+    _12 = v.y;
+    _13 = v.z;
+  }
+  void SetO(const point3& v) {
+    _21 = v.x;
+    _22 = v.y;
+    _23 = v.z;
+  }
+  void SetA(const point3& v) {
+    _31 = v.x;
+    _32 = v.y;
+    _33 = v.z;
+  }
+  void SetLoc(const point3& v) {
+    _41 = v.x;
+    _42 = v.y;
+    _43 = v.z;
+  }
 
   // The seed's in-place builders; each overwrites the whole matrix.
   void ToIdentity() { *this = matrix4(); }
@@ -120,8 +142,7 @@ struct alignas(16) matrix4 {
   static matrix4 PerspectiveFovLH(float fovY, float aspect, float zn, float zf);
   // The seed's projection: fixes the horizontal field of view; the vertical one follows from
   // the viewport's aspect ratio (xScale = cot(fovX / 2), yScale = xScale * width / height).
-  static matrix4 ProjectionHorizontalFov(float fovX, float width, float height, float zn,
-                                         float zf);
+  static matrix4 ProjectionHorizontalFov(float fovX, float width, float height, float zn, float zf);
   // D3DXMatrixOrthoLH: view volume width x height centred on the z axis, depth [zn, zf] -> [0, 1].
   static matrix4 OrthoLH(float width, float height, float zn, float zf);
   // Normalized device coordinates to pixels: x in [-1, 1] -> [0, width], y in [-1, 1] ->
@@ -135,8 +156,9 @@ struct alignas(16) matrix4 {
   // |det| <= tolerance * (product of its row lengths), a test independent of the matrix's scale.
   static constexpr float kSingularTolerance = 1e-6f;
   // General inverse (cofactors; where the determinant would leave float's range, each row is
-  // first scaled by a power of two, so huge and tiny matrices neither overflow nor underflow). Empty when the matrix is singular by the bound
-  // above, or has a NaN or infinite entry; a returned matrix is always finite.
+  // first scaled by a power of two, so huge and tiny matrices neither overflow nor underflow).
+  // Empty when the matrix is singular by the bound above, or has a NaN or infinite entry; a
+  // returned matrix is always finite.
   static std::optional<matrix4> InverseGeneral(const matrix4& m,
                                                float tolerance = kSingularTolerance);
   // Normal matrix: the inverse transpose of the 3x3 part (translation cleared). When the 3x3
@@ -180,7 +202,8 @@ inline void MatMult(matrix4& out, const matrix4& a, const matrix4& b) {
   const matrix4 bb = b, aa = a;  // copies make aliasing safe
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
-      out(i, j) = aa(i, 0) * bb(0, j) + aa(i, 1) * bb(1, j) + aa(i, 2) * bb(2, j) + aa(i, 3) * bb(3, j);
+      out(i, j) =
+          aa(i, 0) * bb(0, j) + aa(i, 1) * bb(1, j) + aa(i, 2) * bb(2, j) + aa(i, 3) * bb(3, j);
 #endif
 }
 

@@ -19,9 +19,24 @@ struct point3 {
   constexpr float& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
 
-  constexpr point3& operator+=(const point3& b) { x += b.x; y += b.y; z += b.z; return *this; }
-  constexpr point3& operator-=(const point3& b) { x -= b.x; y -= b.y; z -= b.z; return *this; }
-  constexpr point3& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr point3& operator+=(const point3& b) {
+    x += b.x;
+    y += b.y;
+    z += b.z;
+    return *this;
+  }
+  constexpr point3& operator-=(const point3& b) {
+    x -= b.x;
+    y -= b.y;
+    z -= b.z;
+    return *this;
+  }
+  constexpr point3& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   constexpr point3& operator/=(float s) { return *this *= 1.0f / s; }
 
   constexpr float MagSquared() const { return x * x + y * y + z * z; }
@@ -38,7 +53,10 @@ struct point3 {
     }
     return NormalizeRescaled();
   }
-  point3 Normalized() const { point3 r = *this; return r.Normalize(); }
+  point3 Normalized() const {
+    point3 r = *this;
+    return r.Normalize();
+  }
 
   // Normalize's slow path for squared lengths outside float's normal range.
   point3& NormalizeRescaled();
@@ -49,8 +67,12 @@ struct point3 {
   static constexpr point3 UnitZ() { return {0.0f, 0.0f, 1.0f}; }
 };
 
-constexpr point3 operator+(const point3& a, const point3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-constexpr point3 operator-(const point3& a, const point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+constexpr point3 operator+(const point3& a, const point3& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+constexpr point3 operator-(const point3& a, const point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 constexpr point3 operator-(const point3& a) { return {-a.x, -a.y, -a.z}; }
 constexpr point3 operator*(const point3& a, float s) { return {a.x * s, a.y * s, a.z * s}; }
 constexpr point3 operator*(float s, const point3& a) { return a * s; }
@@ -58,7 +80,9 @@ constexpr point3 operator/(const point3& a, float s) { return a * (1.0f / s); }
 
 // The seed's spelling: `a * b` is the dot product and `a ^ b` the cross product.
 // Mind the precedence of ^ (lower than + and ==): write (a ^ b) in expressions.
-constexpr float operator*(const point3& a, const point3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr float operator*(const point3& a, const point3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 constexpr point3 operator^(const point3& a, const point3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
@@ -78,7 +102,9 @@ inline float Distance(const point3& a, const point3& b) { return (a - b).Mag(); 
 constexpr float DistanceSquared(const point3& a, const point3& b) { return (a - b).MagSquared(); }
 
 // Exact equality; use ApproxEqual for a tolerance.
-constexpr bool operator==(const point3& a, const point3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+constexpr bool operator==(const point3& a, const point3& b) {
+  return a.x == b.x && a.y == b.y && a.z == b.z;
+}
 constexpr bool operator!=(const point3& a, const point3& b) { return !(a == b); }
 
 // Each component within `tolerance` (absolute); false when any is NaN.

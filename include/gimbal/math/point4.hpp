@@ -22,18 +22,44 @@ struct point4 {
   // The perspective divide: (x/w, y/w, z/w). Undefined for w == 0 (points at infinity).
   constexpr point3 Project() const { return {x / w, y / w, z / w}; }
 
-  constexpr point4& operator+=(const point4& b) { x += b.x; y += b.y; z += b.z; w += b.w; return *this; }
-  constexpr point4& operator-=(const point4& b) { x -= b.x; y -= b.y; z -= b.z; w -= b.w; return *this; }
-  constexpr point4& operator*=(float s) { x *= s; y *= s; z *= s; w *= s; return *this; }
+  constexpr point4& operator+=(const point4& b) {
+    x += b.x;
+    y += b.y;
+    z += b.z;
+    w += b.w;
+    return *this;
+  }
+  constexpr point4& operator-=(const point4& b) {
+    x -= b.x;
+    y -= b.y;
+    z -= b.z;
+    w -= b.w;
+    return *this;
+  }
+  constexpr point4& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    w *= s;
+    return *this;
+  }
 };
 
-constexpr point4 operator+(const point4& a, const point4& b) { return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w}; }
-constexpr point4 operator-(const point4& a, const point4& b) { return {a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w}; }
+constexpr point4 operator+(const point4& a, const point4& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+}
+constexpr point4 operator-(const point4& a, const point4& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
+}
 constexpr point4 operator-(const point4& a) { return {-a.x, -a.y, -a.z, -a.w}; }
-constexpr point4 operator*(const point4& a, float s) { return {a.x * s, a.y * s, a.z * s, a.w * s}; }
+constexpr point4 operator*(const point4& a, float s) {
+  return {a.x * s, a.y * s, a.z * s, a.w * s};
+}
 constexpr point4 operator*(float s, const point4& a) { return a * s; }
 // 4D dot product.
-constexpr float operator*(const point4& a, const point4& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
+constexpr float operator*(const point4& a, const point4& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+}
 constexpr point4 Lerp(const point4& a, const point4& b, float t) { return a + (b - a) * t; }
 
 constexpr bool operator==(const point4& a, const point4& b) {

@@ -41,7 +41,10 @@ struct quat {
   float Mag() const;
   // Scales to unit length; a zero quaternion becomes the identity (no NaN).
   quat& Normalize();
-  quat Normalized() const { quat q = *this; return q.Normalize(); }
+  quat Normalized() const {
+    quat q = *this;
+    return q.Normalize();
+  }
 
   // Rotates `v`; equals v * ToMatrix() for a unit quaternion.
   point3 Rotate(const point3& v) const;
@@ -50,15 +53,18 @@ struct quat {
 // a then b (see the header comment).
 constexpr quat operator*(const quat& a, const quat& b) {
   // Hamilton product b a.
-  return {b.w * a.x + b.x * a.w + b.y * a.z - b.z * a.y,
-          b.w * a.y - b.x * a.z + b.y * a.w + b.z * a.x,
-          b.w * a.z + b.x * a.y - b.y * a.x + b.z * a.w,
-          b.w * a.w - b.x * a.x - b.y * a.y - b.z * a.z};
+  return {
+      b.w * a.x + b.x * a.w + b.y * a.z - b.z * a.y, b.w * a.y - b.x * a.z + b.y * a.w + b.z * a.x,
+      b.w * a.z + b.x * a.y - b.y * a.x + b.z * a.w, b.w * a.w - b.x * a.x - b.y * a.y - b.z * a.z};
 }
 constexpr quat operator*(const quat& q, float s) { return {q.x * s, q.y * s, q.z * s, q.w * s}; }
-constexpr quat operator+(const quat& a, const quat& b) { return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w}; }
+constexpr quat operator+(const quat& a, const quat& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+}
 constexpr quat operator-(const quat& q) { return {-q.x, -q.y, -q.z, -q.w}; }
-constexpr float Dot(const quat& a, const quat& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
+constexpr float Dot(const quat& a, const quat& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+}
 
 // Spherical interpolation along the shorter arc (q and -q are the same rotation, so the
 // sign of b is flipped when the two lie more than 90 degrees apart in 4D). Returns a unit
