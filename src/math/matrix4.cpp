@@ -4,6 +4,11 @@
 #include "gimbal/core/cpu.hpp"
 #include "matrix4_kernels.hpp"
 
+#if GIMBAL_MATH_SSE2
+#include "inverse_sse.hpp"
+#endif
+
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -239,126 +244,35 @@ std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance) {
 
 }  // namespace detail
 
-#if GIMBAL_MATH_SSE2
-namespace {
-
-// 2x2 matrices as (m00, m01, m10, m11).
-inline __m128 Mul2(__m128 a, __m128 b) {
-  return _mm_add_ps(_mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 2, 0, 0)),
-                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 0, 1, 0))),
-                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 3, 1, 1)),
-                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 2, 3, 2))));
-}
-// adj(a) * b
-inline __m128 AdjMul2(__m128 a, __m128 b) {
-  return _mm_sub_ps(_mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(0, 0, 3, 3)), b),
-                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 2, 1, 1)),
-                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 0, 3, 2))));
-}
-// a * adj(b)
-inline __m128 MulAdj2(__m128 a, __m128 b) {
-  return _mm_sub_ps(_mm_mul_ps(a, _mm_shuffle_ps(b, b, _MM_SHUFFLE(0, 3, 0, 3))),
-                    _mm_mul_ps(_mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 3, 0, 1)),
-                               _mm_shuffle_ps(b, b, _MM_SHUFFLE(1, 2, 1, 2))));
-}
-// The sum of v's lanes, in every lane.
-inline __m128 AllLanesSum(__m128 v) {
-  const __m128 t = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
-  return _mm_add_ps(t, _mm_shuffle_ps(t, t, _MM_SHUFFLE(2, 3, 0, 1)));
-}
-}  // namespace
-#endif
-
-// Blockwise inverse with 2x2 adjugates, M = [A B; C D]:
-//   |M| = |A||D| + |B||C| - tr((A# B)(D# C))
-//   inverse = [ (|D|A - B D#C)#   (|B|C - D (A#B)#)# ;  (|C|B - A (D#C)#)#   (|A|D - C A#B)# ] /
-//   |M|
-// where X# is the adjugate. Same singularity bound as the scalar reference, which also takes
-// over for matrices whose determinant leaves float's normal range.
 std::optional<matrix4> detail::InverseGeneralSse2(const matrix4& m, float tolerance) {
 #if GIMBAL_MATH_SSE2
-  const __m128 r0 = _mm_load_ps(&m._11), r1 = _mm_load_ps(&m._21);
-  const __m128 r2 = _mm_load_ps(&m._31), r3 = _mm_load_ps(&m._41);
-  const __m128 A = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(1, 0, 1, 0));
-  const __m128 B = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(3, 2, 3, 2));
-  const __m128 C = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(1, 0, 1, 0));
-  const __m128 D = _mm_shuffle_ps(r2, r3, _MM_SHUFFLE(3, 2, 3, 2));
-  // (|A|, |B|, |C|, |D|)
-  const __m128 dets = _mm_sub_ps(_mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(2, 0, 2, 0)),
-                                            _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(3, 1, 3, 1))),
-                                 _mm_mul_ps(_mm_shuffle_ps(r0, r2, _MM_SHUFFLE(3, 1, 3, 1)),
-                                            _mm_shuffle_ps(r1, r3, _MM_SHUFFLE(2, 0, 2, 0))));
-  const __m128 detA = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 0, 0, 0));
-  const __m128 detB = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(1, 1, 1, 1));
-  const __m128 detC = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(2, 2, 2, 2));
-  const __m128 detD = _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(3, 3, 3, 3));
-
-  const __m128 P = AdjMul2(A, B);  // A# B
-  const __m128 Q = AdjMul2(D, C);  // D# C
-  const __m128 X = _mm_sub_ps(_mm_mul_ps(detD, A), Mul2(B, Q));
-  const __m128 W = _mm_sub_ps(_mm_mul_ps(detA, D), Mul2(C, P));
-  const __m128 Y = _mm_sub_ps(_mm_mul_ps(detB, C), MulAdj2(D, P));
-  const __m128 Z = _mm_sub_ps(_mm_mul_ps(detC, B), MulAdj2(A, Q));
-  // Everything below stays in all four lanes: no scalar round trips.
-  const __m128 cross = _mm_mul_ps(dets, _mm_shuffle_ps(dets, dets, _MM_SHUFFLE(0, 1, 2, 3)));
-  const __m128 trace = AllLanesSum(_mm_mul_ps(P, _mm_shuffle_ps(Q, Q, _MM_SHUFFLE(3, 1, 2, 0))));
-  const __m128 det =
-      _mm_sub_ps(_mm_add_ps(cross, _mm_shuffle_ps(cross, cross, _MM_SHUFFLE(2, 3, 0, 1))), trace);
-
-  // Hadamard's bound: |det| <= product of the row lengths. The squared lengths come from the
-  // blocks: A*A + B*B holds row 0's in lanes 0-1 and row 1's in lanes 2-3.
-  const __m128 u = _mm_add_ps(_mm_mul_ps(A, A), _mm_mul_ps(B, B));
-  const __m128 v = _mm_add_ps(_mm_mul_ps(C, C), _mm_mul_ps(D, D));
-  const __m128 lengths = _mm_add_ps(_mm_shuffle_ps(u, v, _MM_SHUFFLE(2, 0, 2, 0)),
-                                    _mm_shuffle_ps(u, v, _MM_SHUFFLE(3, 1, 3, 1)));
-  const __m128 pairs = _mm_mul_ps(lengths, _mm_movehl_ps(lengths, lengths));
-  const __m128 rows = _mm_mul_ss(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 1, 1, 1)));
-  const __m128 det2 = _mm_mul_ss(det, det);
-  // The fast path only accepts a clearly invertible matrix whose determinant stayed in float's
-  // normal range. Everything else (singular, all-huge or all-tiny entries, NaN or infinity)
-  // goes to the pre-scaled reference, which decides.
-  const __m128 ok =
-      _mm_and_ps(_mm_cmpgt_ss(det2, _mm_mul_ss(_mm_set_ss(tolerance * tolerance), rows)),
-                 _mm_cmpge_ss(det2, _mm_set_ss(std::numeric_limits<float>::min())));
-  if ((_mm_movemask_ps(ok) & 1) == 0) return detail::InverseGeneralScalar(m, tolerance);
-
-  // 1 / det with the adjugates' signs folded in.
-  const __m128 even = _mm_div_ps(_mm_setr_ps(1.0f, -1.0f, 1.0f, -1.0f), det);
-  const __m128 odd = _mm_xor_ps(even, _mm_set1_ps(-0.0f));
-  const __m128 o0 = _mm_mul_ps(_mm_shuffle_ps(X, Y, _MM_SHUFFLE(1, 3, 1, 3)), even);
-  const __m128 o1 = _mm_mul_ps(_mm_shuffle_ps(X, Y, _MM_SHUFFLE(0, 2, 0, 2)), odd);
-  const __m128 o2 = _mm_mul_ps(_mm_shuffle_ps(Z, W, _MM_SHUFFLE(1, 3, 1, 3)), even);
-  const __m128 o3 = _mm_mul_ps(_mm_shuffle_ps(Z, W, _MM_SHUFFLE(0, 2, 0, 2)), odd);
-  // x * 0 is NaN exactly when x is infinite or NaN.
-  const __m128 zero = _mm_setzero_ps();
-  const __m128 probe = _mm_add_ps(_mm_add_ps(_mm_mul_ps(o0, zero), _mm_mul_ps(o1, zero)),
-                                  _mm_add_ps(_mm_mul_ps(o2, zero), _mm_mul_ps(o3, zero)));
-  if (_mm_movemask_ps(_mm_cmpunord_ps(probe, probe)) != 0)
-    return detail::InverseGeneralScalar(m, tolerance);
-  matrix4 r;
-  _mm_store_ps(&r._11, o0);
-  _mm_store_ps(&r._21, o1);
-  _mm_store_ps(&r._31, o2);
-  _mm_store_ps(&r._41, o3);
-  return r;
-#else
-  return detail::InverseGeneralScalar(m, tolerance);
+  matrix4 r{matrix4::NoInit{}};
+  if (InverseCofactorSse(m, tolerance, r) == InverseStatus::kOk) return r;
 #endif
+  return InverseGeneralScalar(m, tolerance);
 }
 
 namespace {
-detail::InverseFn* ChooseInverse() {
+
+std::optional<matrix4> ResolveInverse(const matrix4& m, float tolerance);
+
+// The path for this CPU, chosen on the first call (ResolveInverse replaces itself): a plain
+// load and indirect call afterwards, and safe to use during static initialization.
+std::atomic<detail::InverseFn*> gInverse{ResolveInverse};
+
+std::optional<matrix4> ResolveInverse(const matrix4& m, float tolerance) {
+  detail::InverseFn* chosen = detail::InverseGeneralSse2;
 #if defined(__x86_64__)
-  if (ActiveSimdLevel() >= SimdLevel::AVX2) return detail::kInverseGeneralAvx2;
+  if (ActiveSimdLevel() >= SimdLevel::AVX2) chosen = detail::kInverseGeneralAvx2;
 #endif
-  return detail::InverseGeneralSse2;
+  gInverse.store(chosen, std::memory_order_relaxed);
+  return chosen(m, tolerance);
 }
+
 }  // namespace
 
 std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance) {
-  // A function-local static: safe to call during other translation units' static set-up.
-  static detail::InverseFn* const inverse = ChooseInverse();
-  return inverse(m, tolerance);
+  return gInverse.load(std::memory_order_relaxed)(m, tolerance);
 }
 
 matrix4 matrix4::NormalMatrix(const matrix4& m) {

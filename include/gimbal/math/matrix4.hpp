@@ -48,6 +48,10 @@ struct alignas(16) matrix4 {
 
   static const matrix4 Identity;
 
+  // Leaves the entries uninitialized, for code that writes all 16 right away.
+  struct NoInit {};
+  explicit matrix4(NoInit) {}
+
   // Row-major access to the 16 floats (row * 4 + column).
   float* Data() { return &_11; }
   const float* Data() const { return &_11; }
