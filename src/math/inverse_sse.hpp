@@ -49,7 +49,8 @@ struct RowSwizzles {
 };
 
 GIMBAL_INLINE RowSwizzles Swizzle(__m128 r) {
-  return {_mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 1)), _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 2, 2)),
+  return {_mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 1)),
+          _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 2, 2)),
           _mm_shuffle_ps(r, r, _MM_SHUFFLE(2, 3, 3, 3))};
 }
 
@@ -122,8 +123,8 @@ GIMBAL_INLINE InverseStatus InverseCofactorSse(const matrix4& m, float tolerance
   const __m128 quarter = _mm_mul_ss(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)), _mm_set_ss(0.25f));
   const __m128 quarter2 = _mm_mul_ss(quarter, quarter);
   const __m128 amgm = _mm_mul_ss(quarter2, quarter2);
-  const __m128 clearly = _mm_and_ps(_mm_cmpgt_ss(det2, _mm_mul_ss(tol2, amgm)),
-                                    _mm_cmpge_ss(det2, minNormal));
+  const __m128 clearly =
+      _mm_and_ps(_mm_cmpgt_ss(det2, _mm_mul_ss(tol2, amgm)), _mm_cmpge_ss(det2, minNormal));
   _MM_TRANSPOSE4_PS(c0, c1, c2, c3);  // inverse = transpose(cofactors) / det
   if ((_mm_movemask_ps(clearly) & 1) != 0) {
     // Accepted against the AM-GM bound, whose finiteness keeps every entry below about 1.3e5,
