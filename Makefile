@@ -6,12 +6,15 @@
 JOBS ?= $(shell nproc)
 CMAKE_BUILD = cmake --build --preset
 
-.PHONY: all run test build asan consumer bench format format-check clean bootstrap
+.PHONY: data all run test build asan consumer bench format format-check clean bootstrap
 
 all: build
 
 bootstrap:
 	@scripts/bootstrap
+
+data:
+	@scripts/fetch-data
 
 build: bootstrap
 	@cmake --preset release >/dev/null
@@ -20,13 +23,13 @@ build: bootstrap
 run: build
 	./build/release/apps/gimbal pipeline
 
-test: build
+test: build data
 	ctest --preset release -j $(JOBS)
 	$(MAKE) --no-print-directory format-check
 	$(MAKE) --no-print-directory asan
 	$(MAKE) --no-print-directory consumer
 
-asan: bootstrap
+asan: bootstrap data
 	@cmake --preset asan >/dev/null
 	@$(CMAKE_BUILD) asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)

@@ -1,6 +1,13 @@
 configure_file(${PROJECT_SOURCE_DIR}/include/gimbal/core/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/gimbal/core/version.hpp @ONLY)
 
+# Readers and writers use these; consumers of the static library link them too (gimbalConfig
+# and gimbal.pc name them).
+# (pkg-config for libzip too: Debian's libzip CMake package needs its command-line tools.)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
 add_library(gimbal
   core/check.cpp
   core/cpu.cpp
@@ -15,6 +22,8 @@ add_library(gimbal
   math/plane3.cpp
   math/point3.cpp
   math/quat.cpp
+  scene/scene.cpp
+  # io: readers and writers (io/*.cpp)
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC
@@ -23,4 +32,5 @@ target_include_directories(gimbal PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(gimbal PUBLIC cxx_std_20)
 set_target_properties(gimbal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(gimbal PRIVATE PkgConfig::LIBZIP PkgConfig::STB)
 gimbal_warnings(gimbal)

@@ -13,6 +13,8 @@ target_link_libraries(gimbal_tests PRIVATE gimbal::gimbal GTest::gtest GTest::gt
 # GLM in its left-handed, zero-to-one form is the oracle; its SIMD path is not needed here.
 target_compile_definitions(gimbal_tests PRIVATE GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_LEFT_HANDED
                                                 GLM_ENABLE_EXPERIMENTAL)
+# Real test data, unpacked from Debian packages by scripts/fetch-data (make test runs it).
+target_compile_definitions(gimbal_tests PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
 gimbal_warnings(gimbal_tests)
 gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,0 +1,42 @@
+#include "gimbal/scene/scene.hpp"
+
+#include <gtest/gtest.h>
+
+namespace gimbal {
+namespace {
+
+TEST(Texture, MipChainHalvesDownToOneTexelWithBoxFilter) {
+  Texture t;
+  t.levels.push_back({4, 2, {}});
+  // Left 2x2 block: channels 0 and 255 alternating; right block constant 100.
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x)
+      t.levels[0].texels.push_back(x < 2 ? ((x + y) % 2 ? 0xFFFFFFFFu : 0x00000000u) : 0x64646464u);
+  t.BuildMips();
+  ASSERT_EQ(t.levels.size(), 3u);
+  EXPECT_EQ(t.levels[1].width, 2);
+  EXPECT_EQ(t.levels[1].height, 1);
+  EXPECT_EQ(t.levels[1].texels[0], 0x80808080u);  // (0 + 255 + 255 + 0 + 2) / 4 = 128
+  EXPECT_EQ(t.levels[1].texels[1], 0x64646464u);
+  EXPECT_EQ(t.levels[2].width, 1);
+  EXPECT_EQ(t.levels[2].texels[0], 0x72727272u);  // (128 + 128 + 100 + 100 + 2) / 4 = 114
+}
+
+TEST(Scene, CountsAndBoundsFollowInstances) {
+  Scene s;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.indices = {0, 1, 2};
+  s.meshes.push_back(m);
+  s.instances.push_back({0, matrix4()});
+  s.instances.push_back({0, matrix4::Translation({10, 0, 0})});
+  s.instances.push_back({5, matrix4()});  // dangling mesh index: ignored, not a crash
+  EXPECT_EQ(s.VertexCount(), 3u);
+  EXPECT_EQ(s.TriangleCount(), 2u);
+  const aabb3 b = s.Bounds();
+  EXPECT_EQ(b.min, point3(0, 0, 0));
+  EXPECT_EQ(b.max, point3(11, 1, 0));
+}
+
+}  // namespace
+}  // namespace gimbal
