@@ -24,6 +24,7 @@ add_library(gimbal
   math/quat.cpp
   scene/scene.cpp
   # io: readers and writers (io/*.cpp)
+  io/image.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC

@@ -1,0 +1,48 @@
+// Images out (and in): 8-bit sRGB RGBA for pictures, float for depth and other per-pixel data.
+// PNG goes through stb_image_write, PFM (portable float map) is written directly.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gimbal/math/color.hpp"
+
+namespace gimbal {
+
+// 8-bit RGBA, row-major from the top row; bytes R, G, B, A in memory.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint32_t> pixels;  // 0xAABBGGRR
+
+  Image() = default;
+  Image(int w, int h, uint32_t fill = 0xFF000000u);
+  uint32_t& At(int x, int y) { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
+  uint32_t At(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
+  // Packs a colour (saturated, rounded) into the byte order above.
+  static uint32_t Pack(const color4& c);
+  static color4 Unpack(uint32_t rgba);
+};
+
+// Float pixels with 1 (e.g. depth) or 3 channels, row-major from the top row.
+struct ImageF {
+  int width = 0, height = 0, channels = 1;
+  std::vector<float> data;
+
+  ImageF() = default;
+  ImageF(int w, int h, int c, float fill = 0.0f);
+  float& At(int x, int y, int c = 0) { return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)]; }
+  float At(int x, int y, int c = 0) const { return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)]; }
+};
+
+// Each throws LoadError naming the file when it cannot be written or read.
+void WritePng(const std::string& path, const Image& image);
+// PFM: "Pf" (1 channel) or "PF" (3), little-endian (scale -1), rows bottom to top as the
+// format requires.
+void WritePfm(const std::string& path, const ImageF& image);
+ImageF ReadPfm(const std::string& path);
+// PNG, JPEG, TGA, BMP ... through stb_image, as RGBA8.
+Image ReadImage(const std::string& path);
+Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size);
+
+}  // namespace gimbal
