@@ -22,13 +22,14 @@ constexpr int kMaxSide = 1 << 15;  // images larger than 32768 on a side are ref
 
 void CheckSize(const std::string& path, int w, int h) {
   if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide)
-    throw LoadError(path, "image size " + std::to_string(w) + "x" + std::to_string(h) +
-                              " is out of range");
+    throw LoadError(
+        path, "image size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range");
 }
 
 }  // namespace
 
-Image::Image(int w, int h, uint32_t fill) : width(w), height(h), pixels(size_t(w) * size_t(h), fill) {}
+Image::Image(int w, int h, uint32_t fill)
+    : width(w), height(h), pixels(size_t(w) * size_t(h), fill) {}
 
 uint32_t Image::Pack(const color4& c) {
   auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
@@ -58,7 +59,8 @@ void WritePfm(const std::string& path, const ImageF& image) {
     throw LoadError(path, "PFM holds 1 or 3 channels, not " + std::to_string(image.channels));
   std::ofstream out(path, std::ios::binary);
   if (!out) throw LoadError(path, "cannot open for writing");
-  out << (image.channels == 1 ? "Pf" : "PF") << "\n" << image.width << " " << image.height << "\n-1\n";
+  out << (image.channels == 1 ? "Pf" : "PF") << "\n"
+      << image.width << " " << image.height << "\n-1\n";
   const size_t row = size_t(image.width) * size_t(image.channels);
   for (int y = image.height - 1; y >= 0; --y)
     out.write(reinterpret_cast<const char*>(image.data.data() + size_t(y) * row),
@@ -97,8 +99,8 @@ Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size) {
   if (!stbi_info_from_memory(bytes, int(size), &w, &h, &n))
     throw LoadError(name, std::string("cannot decode image: ") + stbi_failure_reason());
   CheckSize(name, w, h);
-  std::unique_ptr<stbi_uc, void (*)(void*)> data(stbi_load_from_memory(bytes, int(size), &w, &h, &n, 4),
-                                                 stbi_image_free);
+  std::unique_ptr<stbi_uc, void (*)(void*)> data(
+      stbi_load_from_memory(bytes, int(size), &w, &h, &n, 4), stbi_image_free);
   if (!data) throw LoadError(name, std::string("cannot decode image: ") + stbi_failure_reason());
   Image image(w, h);
   std::memcpy(image.pixels.data(), data.get(), image.pixels.size() * 4);
@@ -108,7 +110,8 @@ Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size) {
 Image ReadImage(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LoadError(path, "cannot open");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
   return DecodeImage(path, bytes.data(), bytes.size());
 }
 

@@ -1,7 +1,5 @@
-// Private: the SSE general inverse, shared by the baseline path (matrix4.cpp) and the AVX2 path
-// (matrix4_avx2.cpp, which defines GIMBAL_INVERSE_FMA first: the same code then compiles with
-// VEX encoding and fused multiply-adds). Everything here has internal linkage, so the two
-// translation units' differently compiled copies never meet at link time.
+// Private: the SSE2 general inverse kernel behind detail::InverseGeneralSse2 (matrix4.cpp);
+// matrix4_avx2.cpp pairs the same arrangement in 256-bit registers.
 //
 // Cofactors from 2x2 minors, arranged so that each row's three swizzles serve both its own
 // cofactor row and the minors that other rows need: twelve shuffles for the cofactors, two for
@@ -14,30 +12,17 @@
 
 #include "gimbal/math/matrix4.hpp"
 
-#if GIMBAL_INVERSE_FMA
-#include <immintrin.h>
-#define GIMBAL_INLINE inline __attribute__((always_inline, target("avx2,fma")))
-#else
 #define GIMBAL_INLINE inline __attribute__((always_inline))
-#endif
 
 namespace gimbal::detail {
 namespace {
 
-// a * b - c and a * b + c: fused where the ISA has it.
+// a * b - c and a * b + c
 GIMBAL_INLINE __m128 MulSub(__m128 a, __m128 b, __m128 c) {
-#if GIMBAL_INVERSE_FMA
-  return _mm_fmsub_ps(a, b, c);
-#else
   return _mm_sub_ps(_mm_mul_ps(a, b), c);
-#endif
 }
 GIMBAL_INLINE __m128 MulAdd(__m128 a, __m128 b, __m128 c) {
-#if GIMBAL_INVERSE_FMA
-  return _mm_fmadd_ps(a, b, c);
-#else
   return _mm_add_ps(_mm_mul_ps(a, b), c);
-#endif
 }
 
 enum class InverseStatus { kOk, kNeedsReference };

@@ -31,8 +31,12 @@ struct ImageF {
 
   ImageF() = default;
   ImageF(int w, int h, int c, float fill = 0.0f);
-  float& At(int x, int y, int c = 0) { return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)]; }
-  float At(int x, int y, int c = 0) const { return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)]; }
+  float& At(int x, int y, int c = 0) {
+    return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)];
+  }
+  float At(int x, int y, int c = 0) const {
+    return data[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels) + size_t(c)];
+  }
 };
 
 // Each throws LoadError naming the file when it cannot be written or read.

@@ -1,7 +1,9 @@
 // Batch transforms over arrays: the vertex stage of the pipeline. The scalar loop is the
 // reference; SSE2 and AVX2+FMA paths are chosen at run time (ActiveSimdLevel()) and tested
-// against it. Large outputs (8 MiB and up) are written with streaming stores, so a transform
-// costs about as much as copying the same bytes.
+// against it. SSE2 results are bit-identical to the reference; AVX2 ones agree within a few
+// float ulps (fused multiply-adds, and rsqrt with a Newton step for normals). Large outputs (8 MiB
+// and up) are written with streaming stores, so a transform costs about as much as copying the same
+// bytes.
 //
 // `in` and `out` must have the same length; they may be the same array but must not otherwise
 // overlap.
