@@ -20,13 +20,15 @@ TEST(Image, PackIsRgbaByteOrderWithRounding) {
   EXPECT_EQ(Image::Pack({1.0f, 0.0f, 0.0f, 1.0f}), 0xFF0000FFu);
   EXPECT_EQ(Image::Pack({0.0f, 0.5f, 0.0f, 0.0f}), 0x00008000u);
   EXPECT_EQ(Image::Pack({2.0f, -1.0f, 0.0f, 1.0f}), 0xFF0000FFu);  // saturated
-  EXPECT_TRUE(ApproxEqual(Image::Unpack(0x80FF4000u), color4(0.0f, 64 / 255.0f, 1.0f, 128 / 255.0f), 1e-6f));
+  EXPECT_TRUE(ApproxEqual(Image::Unpack(0x80FF4000u), color4(0.0f, 64 / 255.0f, 1.0f, 128 / 255.0f),
+                          1e-6f));
 }
 
 TEST(Image, PngRoundTripsThroughTheDecoder) {
   Image img(5, 3);
   for (int y = 0; y < 3; ++y)
-    for (int x = 0; x < 5; ++x) img.At(x, y) = uint32_t(x * 40) | uint32_t(y * 90) << 8 | 0x7F0000u | 0xFF000000u;
+    for (int x = 0; x < 5; ++x)
+      img.At(x, y) = uint32_t(x * 40) | uint32_t(y * 90) << 8 | 0x7F0000u | 0xFF000000u;
   const std::string path = TempPath("rt.png");
   WritePng(path, img);
   const Image back = ReadImage(path);
