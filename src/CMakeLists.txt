@@ -24,6 +24,8 @@ add_library(gimbal
   math/quat.cpp
   scene/scene.cpp
   # io: readers and writers (io/*.cpp)
+  io/pk3.cpp
+  io/quake3.cpp
   io/image.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)

@@ -61,69 +61,34 @@ matrix4 matrix4::YawPitchRollZXY(float yaw, float pitch, float roll) {
 }
 // clang-format on
 
-namespace {
+namespace detail {
 
-// Orthonormal frame (n, o, a) for a view from loc to lookAt, with the documented fallbacks.
-struct Frame {
-  point3 n, o, a;
-};
-
-Frame LookAtFrame(const point3& loc, const point3& lookAt, const point3& up) {
-  Frame f;
-  f.a = lookAt - loc;
-  const float a2 = f.a.MagSquared();
-  f.a = a2 > 0.0f ? f.a / std::sqrt(a2) : point3::UnitZ();
-
-  auto orthogonal = [&](const point3& u) { return u - f.a * (u * f.a); };
-  f.o = orthogonal(up);
-  // Nearly parallel (or zero) up: the orthogonal part is rounding noise, so pick another axis.
-  if (!(f.o.MagSquared() > 1e-10f * up.MagSquared()) || !(up.MagSquared() > 0.0f)) {
-    const point3 fallback = std::fabs(f.a.y) < 0.9f ? point3::UnitY() : point3::UnitZ();
-    f.o = orthogonal(fallback);
+LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up) {
+  // Normalized() rescales lengths outside float's range; a zero direction stays zero.
+  point3 a = (lookAt - loc).Normalized();
+  if (!(a.MagSquared() > 0.5f)) a = point3::UnitZ();  // loc == lookAt (or NaN)
+  // Gram-Schmidt, then a cross product with a: rounding left along a in the orthogonalized up
+  // drops out of the cross product, so the frame is orthonormal however close up is to a.
+  const point3 u = up.Normalized();
+  point3 n = (u - a * (u * a)) ^ a;
+  // Zero up, or up within about 1e-5 radians of the view direction: +y, or +z when the view
+  // direction is itself along y.
+  if (!(n.MagSquared() > 1e-10f)) {
+    const point3 f = std::fabs(a.y) < 0.9f ? point3::UnitY() : point3::UnitZ();
+    n = (f - a * (f * a)) ^ a;
   }
-  // One Gram-Schmidt step leaves o slightly off perpendicular when up is close to the view
-  // direction: rebuild it from two cross products so the frame is orthonormal to rounding.
-  f.n = (f.o ^ f.a).Normalized();
-  f.o = f.a ^ f.n;
-  return f;
+  n.Normalize();
+  return {n, a ^ n, a};
 }
 
-}  // namespace
+}  // namespace detail
 
 // Matrices read as 4x4 tables here.
 // clang-format off
-matrix4 matrix4::ObjectLookAt(const point3& loc, const point3& lookAt, const point3& up) {
-  const Frame f = LookAtFrame(loc, lookAt, up);
-  return {f.n.x, f.n.y, f.n.z, 0, f.o.x, f.o.y, f.o.z, 0,
-          f.a.x, f.a.y, f.a.z, 0, loc.x, loc.y, loc.z, 1};
-}
-
-matrix4 matrix4::CameraLookAt(const point3& loc, const point3& lookAt, const point3& up) {
-  const Frame f = LookAtFrame(loc, lookAt, up);
-  return {f.n.x,      f.o.x,      f.a.x,      0, f.n.y, f.o.y, f.a.y, 0,
-          f.n.z,      f.o.z,      f.a.z,      0,
-          -(loc * f.n), -(loc * f.o), -(loc * f.a), 1};
-}
-
 matrix4 matrix4::Inverse(const matrix4& in) {
   const point3 n = in.GetN(), o = in.GetO(), a = in.GetA(), p = in.GetLoc();
   return {in._11, in._21, in._31, 0, in._12, in._22, in._32, 0,
           in._13, in._23, in._33, 0, -(p * n), -(p * o), -(p * a), 1};
-}
-
-matrix4 matrix4::PerspectiveFovLH(float fovY, float aspect, float zn, float zf) {
-  const float yScale = 1.0f / std::tan(0.5f * fovY);
-  const float xScale = yScale / aspect;
-  const float q = zf / (zf - zn);
-  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
-}
-
-matrix4 matrix4::ProjectionHorizontalFov(float fovX, float width, float height, float zn,
-                                         float zf) {
-  const float xScale = 1.0f / std::tan(0.5f * fovX);
-  const float yScale = xScale * (width / height);
-  const float q = zf / (zf - zn);
-  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
 }
 
 matrix4 matrix4::OrthoLH(float width, float height, float zn, float zf) {

@@ -10,7 +10,9 @@
 // a column-major, column-vector GLM mat4 of the same transform keeps them.
 #pragma once
 
+#include <cmath>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 
 #include "gimbal/math/point3.hpp"
@@ -175,6 +177,68 @@ struct alignas(16) matrix4 {
 };
 
 inline constexpr matrix4 matrix4::Identity{};
+
+namespace detail {
+
+// The orthonormal axes of a view from loc to lookAt (rows n, o, a of the object look-at).
+struct LookAtAxes {
+  point3 n, o, a;
+};
+// The degenerate cases (zero view direction, up zero or parallel to it, lengths outside
+// float's normal range), out of line.
+LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up);
+
+// Forced inline: a call returning the nine floats through memory costs more than the math.
+inline __attribute__((always_inline)) LookAtAxes LookAtAxesOf(const point3& loc,
+                                                              const point3& lookAt,
+                                                              const point3& up) {
+  constexpr float kMin = std::numeric_limits<float>::min(),
+                  kMax = std::numeric_limits<float>::max();
+  point3 a = lookAt - loc;
+  const float a2 = a.MagSquared();
+  a *= 1.0f / std::sqrt(a2);  // checked below with the rest: zero or infinite a2 gives NaN
+  // |up ^ a| = |up| sin(angle). Rounding tilts up ^ a off perpendicular by about
+  // 1e-7 / sin(angle), negligible above sin = 0.1; closer to the view direction (and for the
+  // degenerate cases) the slow path orthogonalizes first.
+  point3 n = up ^ a;
+  const float n2 = n.MagSquared(), up2 = up.MagSquared();
+  if (!(n2 > 0.01f * up2 && n2 >= kMin && up2 <= kMax && a2 >= kMin && a2 <= kMax))
+    return LookAtAxesSlow(loc, lookAt, up);
+  n *= 1.0f / std::sqrt(n2);
+  return {n, a ^ n, a};
+}
+
+}  // namespace detail
+
+// Matrices read as 4x4 tables here.
+// clang-format off
+inline matrix4 matrix4::ObjectLookAt(const point3& loc, const point3& lookAt, const point3& up) {
+  const detail::LookAtAxes f = detail::LookAtAxesOf(loc, lookAt, up);
+  return {f.n.x, f.n.y, f.n.z, 0, f.o.x, f.o.y, f.o.z, 0,
+          f.a.x, f.a.y, f.a.z, 0, loc.x, loc.y, loc.z, 1};
+}
+
+inline matrix4 matrix4::CameraLookAt(const point3& loc, const point3& lookAt, const point3& up) {
+  const detail::LookAtAxes f = detail::LookAtAxesOf(loc, lookAt, up);
+  return {f.n.x, f.o.x, f.a.x, 0, f.n.y, f.o.y, f.a.y, 0,
+          f.n.z, f.o.z, f.a.z, 0, -(loc * f.n), -(loc * f.o), -(loc * f.a), 1};
+}
+
+inline matrix4 matrix4::PerspectiveFovLH(float fovY, float aspect, float zn, float zf) {
+  const float yScale = 1.0f / std::tan(0.5f * fovY);
+  const float xScale = yScale / aspect;
+  const float q = zf / (zf - zn);
+  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
+}
+
+inline matrix4 matrix4::ProjectionHorizontalFov(float fovX, float width, float height, float zn,
+                                                float zf) {
+  const float xScale = 1.0f / std::tan(0.5f * fovX);
+  const float yScale = xScale * (width / height);
+  const float q = zf / (zf - zn);
+  return {xScale, 0, 0, 0, 0, yScale, 0, 0, 0, 0, q, 1, 0, 0, -q * zn, 0};
+}
+// clang-format on
 
 namespace detail {
 // The paths behind matrix4::InverseGeneral, which picks SSE2 or AVX2+FMA at run time; tests

@@ -1,0 +1,692 @@
+// Quake III BSP (IBSP 46) reader; see quake3.hpp for the frame, winding and mesh layout.
+#include "gimbal/io/quake3.hpp"
+
+#include <stb/stb_image.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <utility>
+
+#include "gimbal/core/error.hpp"
+#include "pk3.hpp"
+
+namespace gimbal {
+namespace {
+
+constexpr size_t kHeaderBytes = 8 + 17 * 8;
+constexpr int kMaxPatchSize = 65;
+constexpr int kMaxImageSide = 8192;
+constexpr size_t kLightmapSide = 128;
+constexpr size_t kLightmapBytes = kLightmapSide * kLightmapSide * 3;
+
+enum Lump {
+  kEntities = 0,
+  kTextures = 1,
+  kPlanes = 2,
+  kNodes = 3,
+  kLeafs = 4,
+  kLeafFaces = 5,
+  kLeafBrushes = 6,
+  kModels = 7,
+  kBrushes = 8,
+  kBrushSides = 9,
+  kVertexes = 10,
+  kMeshVerts = 11,
+  kEffects = 12,
+  kFaces = 13,
+  kLightmaps = 14,
+  kLightVols = 15,
+  kVisData = 16
+};
+constexpr std::array<const char*, 17> kLumpNames = {
+    "entities",    "textures", "planes",    "nodes",      "leafs",    "leaffaces",
+    "leafbrushes", "models",   "brushes",   "brushsides", "vertexes", "meshverts",
+    "effects",     "faces",    "lightmaps", "lightvols",  "visdata"};
+// Record sizes; 1 for the free-form lumps (entities, visdata).
+constexpr std::array<size_t, 17> kRecordBytes = {1, 72, 16, 36, 48,  4,     4, 40, 12,
+                                                 8, 44, 4,  72, 104, 49152, 8, 1};
+
+struct Vertex {
+  point3 pos;
+  uv2 st, lm;
+  point3 normal;
+  color4 color;
+};
+
+struct Face {
+  int texture, effect, type, firstVertex, numVertices, firstMeshVert, numMeshVerts, lmIndex;
+  point3 normal;
+  int patchW, patchH;
+};
+
+// Quake (x, y, z), Z-up right-handed, to gimbal (x, z, y), Y-up left-handed.
+point3 Convert(const point3& q) { return {q.x, q.z, q.y}; }
+
+class Reader {
+ public:
+  Reader(std::string name, std::span<const uint8_t> bytes) : name_(std::move(name)), b_(bytes) {}
+
+  [[noreturn]] void Fail(const std::string& what, uint64_t offset) const {
+    throw LoadError::AtOffset(name_, what, offset);
+  }
+  int32_t I32(size_t at) const {
+    uint32_t v;
+    std::memcpy(&v, b_.data() + at, 4);  // callers checked the range; little-endian host
+    return static_cast<int32_t>(v);
+  }
+  float F32(size_t at) const {
+    float v;
+    std::memcpy(&v, b_.data() + at, 4);
+    return v;
+  }
+  float Finite(size_t at) const {
+    const float v = F32(at);
+    if (!std::isfinite(v)) Fail("non-finite vertex coordinate", at);
+    return v;
+  }
+
+  float FiniteOrZero(size_t at) const {
+    const float v = F32(at);
+    return std::isfinite(v) ? v : 0.0f;
+  }
+
+  std::string name_;
+  std::span<const uint8_t> b_;
+};
+
+struct LumpRange {
+  size_t offset = 0, length = 0, count = 0;
+};
+
+class Loader {
+ public:
+  Loader(const std::string& name, std::span<const uint8_t> bytes, const Quake3Options& options,
+         Quake3Stats& stats)
+      : r_(name, bytes), options_(options), stats_(stats) {}
+
+  // Archives searched for textures, in order (the map's own archive first).
+  std::vector<std::unique_ptr<detail::Pk3>> archives;
+  std::optional<std::filesystem::path> looseRoot;
+
+  Scene Run() {
+    ReadHeader();
+    ReadVertices();
+    ReadFaces();
+    ReadEntities();
+    BuildGeometry();
+    BuildMaterials();
+    return std::move(scene_);
+  }
+
+ private:
+  void ReadHeader() {
+    const auto& b = r_.b_;
+    if (b.size() < 4 || std::memcmp(b.data(), "IBSP", 4) != 0)
+      r_.Fail("not an IBSP file (bad magic)", 0);
+    if (b.size() < kHeaderBytes) r_.Fail("truncated header", b.size());
+    const int32_t version = r_.I32(4);
+    if (version != 46) r_.Fail("unsupported BSP version " + std::to_string(version), 4);
+    for (size_t i = 0; i < 17; ++i) {
+      const size_t at = 8 + 8 * i;
+      const int64_t offset = r_.I32(at), length = r_.I32(at + 4);
+      const std::string lump = "lump " + std::to_string(i) + " (" + kLumpNames[i] + ")";
+      if (offset < 0 || length < 0 || static_cast<uint64_t>(offset + length) > b.size())
+        r_.Fail(lump + " lies outside the file", at);
+      if (static_cast<size_t>(length) % kRecordBytes[i] != 0)
+        r_.Fail(lump + " length " + std::to_string(length) + " is not a multiple of " +
+                    std::to_string(kRecordBytes[i]),
+                at + 4);
+      lumps_[i] = {static_cast<size_t>(offset), static_cast<size_t>(length),
+                   static_cast<size_t>(length) / kRecordBytes[i]};
+    }
+    const LumpRange& vis = lumps_[kVisData];
+    if (vis.length > 0) {
+      if (vis.length < 8) r_.Fail("visdata lump shorter than its header", vis.offset);
+      const int64_t clusters = r_.I32(vis.offset), rowBytes = r_.I32(vis.offset + 4);
+      if (clusters < 0 || rowBytes < 0 ||
+          static_cast<uint64_t>(clusters) * static_cast<uint64_t>(rowBytes) > vis.length - 8)
+        r_.Fail("visdata cluster rows exceed the lump", vis.offset);
+    }
+    // Texture names must be NUL-terminated within their 64 bytes.
+    const LumpRange& tex = lumps_[kTextures];
+    for (size_t i = 0; i < tex.count; ++i) {
+      const size_t at = tex.offset + 72 * i;
+      const auto* name = reinterpret_cast<const char*>(r_.b_.data() + at);
+      const size_t len = strnlen(name, 64);
+      if (len == 64) r_.Fail("texture name is not terminated", at);
+      textureNames_.emplace_back(name, len);
+    }
+  }
+
+  void ReadVertices() {
+    const LumpRange& l = lumps_[kVertexes];
+    vertices_.reserve(l.count);
+    for (size_t i = 0; i < l.count; ++i) {
+      const size_t at = l.offset + 44 * i;
+      Vertex v;
+      v.pos = {r_.Finite(at), r_.Finite(at + 4), r_.Finite(at + 8)};
+      // Real maps (ctf_gate1, oa_dm3, ...) hold NaN lightmap coordinates; texture coordinates
+      // only misplace a texel, so non-finite ones become 0 instead of failing the level.
+      v.st = {r_.FiniteOrZero(at + 12), r_.FiniteOrZero(at + 16)};
+      v.lm = {r_.FiniteOrZero(at + 20), r_.FiniteOrZero(at + 24)};
+      v.normal = {r_.Finite(at + 28), r_.Finite(at + 32), r_.Finite(at + 36)};
+      const uint8_t* c = r_.b_.data() + at + 40;
+      v.color = {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, c[3] / 255.0f};
+      vertices_.push_back(v);
+    }
+    const LumpRange& m = lumps_[kMeshVerts];
+    meshVerts_.reserve(m.count);
+    for (size_t i = 0; i < m.count; ++i) meshVerts_.push_back(r_.I32(m.offset + 4 * i));
+  }
+
+  void ReadFaces() {
+    const LumpRange& l = lumps_[kFaces];
+    faces_.reserve(l.count);
+    for (size_t i = 0; i < l.count; ++i) {
+      const size_t at = l.offset + 104 * i;
+      Face f;
+      f.texture = r_.I32(at);
+      f.effect = r_.I32(at + 4);
+      f.type = r_.I32(at + 8);
+      f.firstVertex = r_.I32(at + 12);
+      f.numVertices = r_.I32(at + 16);
+      f.firstMeshVert = r_.I32(at + 20);
+      f.numMeshVerts = r_.I32(at + 24);
+      f.lmIndex = r_.I32(at + 28);
+      f.normal = {r_.F32(at + 84), r_.F32(at + 88), r_.F32(at + 92)};
+      f.patchW = r_.I32(at + 96);
+      f.patchH = r_.I32(at + 100);
+      if (f.type >= 1 && f.type <= 3) ValidateFace(f, at);
+      faces_.push_back(f);
+    }
+  }
+
+  void ValidateFace(const Face& f, size_t at) const {
+    if (f.texture < 0 || static_cast<size_t>(f.texture) >= textureNames_.size())
+      r_.Fail("face texture index out of range", at);
+    if (f.lmIndex >= 0 && static_cast<size_t>(f.lmIndex) >= lumps_[kLightmaps].count)
+      r_.Fail("face lightmap index out of range", at + 28);
+    if (!IsFinite(f.normal)) r_.Fail("non-finite face normal", at + 84);
+    const int64_t first = f.firstVertex, count = f.numVertices;
+    if (first < 0 || count < 0 || first + count > static_cast<int64_t>(vertices_.size()))
+      r_.Fail("face vertex range out of bounds", at + 12);
+    if (f.type == 2) {
+      for (int k = 0; k < 2; ++k) {
+        const int s = k == 0 ? f.patchW : f.patchH;
+        if (s < 3 || s > kMaxPatchSize) r_.Fail("patch size out of range", at + 96 + 4 * k);
+        if (s % 2 == 0) r_.Fail("patch size must be odd", at + 96 + 4 * k);
+      }
+      if (static_cast<int64_t>(f.patchW) * f.patchH > count)
+        r_.Fail("patch control points exceed the face's vertices", at + 16);
+      return;
+    }
+    const int64_t firstMv = f.firstMeshVert, countMv = f.numMeshVerts;
+    if (firstMv < 0 || countMv < 0 || firstMv + countMv > static_cast<int64_t>(meshVerts_.size()))
+      r_.Fail("face meshvert range out of bounds", at + 20);
+    if (countMv % 3 != 0) r_.Fail("face meshvert count is not a multiple of 3", at + 24);
+    for (int64_t k = 0; k < countMv; ++k) {
+      const int32_t mv = meshVerts_[static_cast<size_t>(firstMv + k)];
+      if (mv < 0 || mv >= count)
+        r_.Fail("meshvert index out of range",
+                lumps_[kMeshVerts].offset + 4 * static_cast<size_t>(firstMv + k));
+    }
+  }
+
+  // Entities: { "key" "value" ... } blocks; // comments are skipped as Quake's parser does.
+  void ReadEntities() {
+    const LumpRange& l = lumps_[kEntities];
+    const char* text = reinterpret_cast<const char*>(r_.b_.data() + l.offset);
+    size_t n = l.length, i = 0;
+    const size_t nul = strnlen(text, n);
+    n = nul;  // the lump usually ends with a NUL
+    auto skip = [&] {
+      for (;;) {
+        while (i < n && static_cast<unsigned char>(text[i]) <= ' ') ++i;
+        if (i + 1 < n && text[i] == '/' && text[i + 1] == '/') {
+          while (i < n && text[i] != '\n') ++i;
+        } else {
+          return;
+        }
+      }
+    };
+    auto quoted = [&]() -> std::string {
+      if (i >= n || text[i] != '"') r_.Fail("entities: expected a quoted string", l.offset + i);
+      const size_t start = ++i;
+      while (i < n && text[i] != '"') ++i;
+      if (i >= n) r_.Fail("entities: unterminated string", l.offset + start - 1);
+      return std::string(text + start, text + i++);
+    };
+    for (;;) {
+      skip();
+      if (i >= n) break;
+      if (text[i] != '{') r_.Fail("entities: expected '{'", l.offset + i);
+      ++i;
+      Entity e;
+      for (;;) {
+        skip();
+        if (i >= n) r_.Fail("entities: missing '}'", l.offset + i);
+        if (text[i] == '}') {
+          ++i;
+          break;
+        }
+        std::string key = quoted();
+        skip();
+        std::string value = quoted();
+        e.fields[std::move(key)] = std::move(value);
+      }
+      const std::string* cls = e.Find("classname");
+      ++stats_.entitiesByClass[cls ? *cls : std::string()];
+      if (cls) AddEntityObject(*cls, e, l.offset + i);
+      scene_.entities.push_back(std::move(e));
+    }
+  }
+
+  point3 ParseVector(const Entity& e, const char* key, point3 fallback, size_t at) const {
+    const std::string* s = e.Find(key);
+    if (!s) return fallback;
+    std::istringstream in(*s);
+    point3 p;
+    if (!(in >> p.x >> p.y >> p.z) || !IsFinite(p))
+      r_.Fail(std::string("entities: bad \"") + key + "\" value \"" + *s + "\"", at);
+    return p;
+  }
+  float ParseFloat(const Entity& e, const char* key, float fallback, size_t at) const {
+    const std::string* s = e.Find(key);
+    if (!s) return fallback;
+    std::istringstream in(*s);
+    float v = 0.0f;
+    if (!(in >> v) || !std::isfinite(v))
+      r_.Fail(std::string("entities: bad \"") + key + "\" value \"" + *s + "\"", at);
+    return v;
+  }
+
+  void AddEntityObject(const std::string& cls, const Entity& e, size_t at) {
+    if (cls == "info_player_deathmatch" || cls == "info_player_start" ||
+        cls == "team_CTF_redspawn" || cls == "team_CTF_bluespawn") {
+      const point3 origin = ParseVector(e, "origin", point3::Zero(), at);
+      const float yaw = ParseFloat(e, "angle", 0.0f, at) * std::numbers::pi_v<float> / 180.0f;
+      Camera c;
+      c.name = cls + " " + std::to_string(scene_.cameras.size());
+      c.eye = Convert(origin + point3(0.0f, 0.0f, 48.0f));  // eye height above the spawn
+      c.target = c.eye + Convert({std::cos(yaw), std::sin(yaw), 0.0f});
+      c.up = {0.0f, 1.0f, 0.0f};
+      c.fovX = std::numbers::pi_v<float> / 2.0f;
+      c.zNear = 1.0f;  // Quake units: levels span thousands of them
+      c.zFar = 16384.0f;
+      scene_.cameras.push_back(c);
+    } else if (cls == "light") {
+      Light li;
+      li.type = LightType::Point;
+      li.position = Convert(ParseVector(e, "origin", point3::Zero(), at));
+      li.range = ParseFloat(e, "light", 300.0f, at);
+      point3 c = ParseVector(e, "_color", {1.0f, 1.0f, 1.0f}, at);
+      if (std::max({c.x, c.y, c.z}) > 1.0f) c /= 255.0f;  // some maps give 0..255
+      li.diffuse = li.specular = color4(c.x, c.y, c.z, 1.0f);
+      scene_.lights.push_back(li);
+    }
+  }
+
+  // Output elements (vertices + indices) allowed per input byte: overlapping face ranges
+  // must not blow memory up beyond a multiple of the file size.
+  void Spend(size_t elements, size_t at) {
+    budget_ = budget_ >= elements ? budget_ - elements : 0;
+    if (budget_ == 0) r_.Fail("faces produce more geometry than the file size allows", at);
+  }
+
+  static Vertex Mix3(const Vertex& a, const Vertex& b, const Vertex& c, float t) {
+    const float w0 = (1 - t) * (1 - t), w1 = 2 * t * (1 - t), w2 = t * t;
+    Vertex v;
+    v.pos = a.pos * w0 + b.pos * w1 + c.pos * w2;
+    v.normal = a.normal * w0 + b.normal * w1 + c.normal * w2;
+    v.st = {a.st.u * w0 + b.st.u * w1 + c.st.u * w2, a.st.v * w0 + b.st.v * w1 + c.st.v * w2};
+    v.lm = {a.lm.u * w0 + b.lm.u * w1 + c.lm.u * w2, a.lm.v * w0 + b.lm.v * w1 + c.lm.v * w2};
+    v.color = {a.color.r * w0 + b.color.r * w1 + c.color.r * w2,
+               a.color.g * w0 + b.color.g * w1 + c.color.g * w2,
+               a.color.b * w0 + b.color.b * w1 + c.color.b * w2,
+               a.color.a * w0 + b.color.a * w1 + c.color.a * w2};
+    return v;
+  }
+
+  void Emit(Mesh& m, const Vertex& v) {
+    m.positions.push_back(Convert(v.pos));
+    m.normals.push_back(Convert(v.normal).Normalize());
+    m.uv0.push_back(v.st);
+    m.uv1.push_back(v.lm);
+    m.colors.push_back(v.color);
+  }
+
+  int MaterialFor(const Face& f) {
+    const auto key = std::make_pair(f.texture, f.lmIndex < 0 ? -1 : f.lmIndex);
+    const auto [it, added] = materialOf_.try_emplace(key, static_cast<int>(materialOf_.size()));
+    if (added) materialKeys_.push_back(key);
+    return it->second;
+  }
+
+  void BuildGeometry() {
+    const int level = options_.patchLevel;
+    budget_ = std::max<size_t>(r_.b_.size() * 16, size_t{1} << 20);
+    Mesh mesh;
+    mesh.name = "bsp";
+    std::vector<std::vector<uint32_t>> byMaterial;
+    auto bucket = [&](const Face& f) -> std::vector<uint32_t>& {
+      const size_t m = static_cast<size_t>(MaterialFor(f));
+      if (m >= byMaterial.size()) byMaterial.resize(m + 1);
+      return byMaterial[m];
+    };
+    const size_t faceLump = lumps_[kFaces].offset;
+    // Polygons and meshes first, so patch vertices follow them (see the header).
+    for (size_t fi = 0; fi < faces_.size(); ++fi) {
+      const Face& f = faces_[fi];
+      if (f.type == 1)
+        ++stats_.polygonFaces;
+      else if (f.type == 3)
+        ++stats_.meshFaces;
+      else if (f.type == 2)
+        ++stats_.patchFaces;
+      else if (f.type == 4)
+        ++stats_.billboardFaces;
+      else
+        ++stats_.otherFaces;
+      if (f.type != 1 && f.type != 3) continue;
+      Spend(static_cast<size_t>(f.numVertices) + static_cast<size_t>(f.numMeshVerts),
+            faceLump + 104 * fi);
+      const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
+      for (int k = 0; k < f.numVertices; ++k)
+        Emit(mesh, vertices_[static_cast<size_t>(f.firstVertex + k)]);
+      std::vector<uint32_t>& out = bucket(f);
+      for (int k = 0; k < f.numMeshVerts; ++k)
+        out.push_back(base +
+                      static_cast<uint32_t>(meshVerts_[static_cast<size_t>(f.firstMeshVert + k)]));
+    }
+    const size_t side = static_cast<size_t>(level) + 1;
+    for (size_t fi = 0; fi < faces_.size(); ++fi) {
+      const Face& f = faces_[fi];
+      if (f.type != 2) continue;
+      const int piecesU = (f.patchW - 1) / 2, piecesV = (f.patchH - 1) / 2;
+      std::vector<uint32_t>& out = bucket(f);
+      for (int pv = 0; pv < piecesV; ++pv) {
+        for (int pu = 0; pu < piecesU; ++pu) {
+          Spend(side * side + 6 * static_cast<size_t>(level) * static_cast<size_t>(level),
+                faceLump + 104 * fi);
+          auto control = [&](int i, int j) -> const Vertex& {
+            return vertices_[static_cast<size_t>(f.firstVertex + (2 * pv + j) * f.patchW + 2 * pu +
+                                                 i)];
+          };
+          const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
+          for (size_t j = 0; j < side; ++j) {
+            const float tv = static_cast<float>(j) / static_cast<float>(level);
+            // Along v for each of the three control columns, then along u.
+            std::array<Vertex, 3> column;
+            for (int i = 0; i < 3; ++i)
+              column[static_cast<size_t>(i)] =
+                  Mix3(control(i, 0), control(i, 1), control(i, 2), tv);
+            for (size_t i = 0; i < side; ++i) {
+              const float tu = static_cast<float>(i) / static_cast<float>(level);
+              Emit(mesh, Mix3(column[0], column[1], column[2], tu));
+            }
+          }
+          for (size_t j = 0; j < static_cast<size_t>(level); ++j) {
+            for (size_t i = 0; i < static_cast<size_t>(level); ++i) {
+              const uint32_t a = base + static_cast<uint32_t>(j * side + i);
+              const uint32_t b = a + 1, c = a + static_cast<uint32_t>(side), d = c + 1;
+              // Same handedness as the stored polygons (checked by the winding test).
+              out.insert(out.end(), {a, c, b, b, c, d});
+            }
+          }
+          stats_.patchTriangles += 2 * static_cast<size_t>(level) * static_cast<size_t>(level);
+        }
+      }
+    }
+    for (size_t m = 0; m < byMaterial.size(); ++m) {
+      if (byMaterial[m].empty()) continue;
+      MeshRange range;
+      range.firstIndex = static_cast<uint32_t>(mesh.indices.size());
+      range.indexCount = static_cast<uint32_t>(byMaterial[m].size());
+      range.material = static_cast<int>(m);
+      mesh.indices.insert(mesh.indices.end(), byMaterial[m].begin(), byMaterial[m].end());
+      mesh.ranges.push_back(range);
+    }
+    scene_.meshes.push_back(std::move(mesh));
+    Instance inst;
+    inst.mesh = 0;
+    inst.world = matrix4::Identity;
+    scene_.instances.push_back(inst);
+  }
+
+  // An RGBA8 texture from stb_image, or nullopt if it does not decode or is too large.
+  static std::optional<Texture> Decode(const std::string& name, const std::vector<uint8_t>& bytes) {
+    if (bytes.empty() || bytes.size() > static_cast<size_t>(INT32_MAX)) return std::nullopt;
+    const int size = static_cast<int>(bytes.size());
+    int w = 0, h = 0, n = 0;
+    if (!stbi_info_from_memory(bytes.data(), size, &w, &h, &n) || w <= 0 || h <= 0 ||
+        w > kMaxImageSide || h > kMaxImageSide)
+      return std::nullopt;
+    stbi_uc* px = stbi_load_from_memory(bytes.data(), size, &w, &h, &n, 4);
+    if (px == nullptr) return std::nullopt;
+    Texture t;
+    t.name = name;
+    t.levels.push_back({w, h, {}});
+    auto& texels = t.levels[0].texels;
+    texels.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
+    for (size_t i = 0; i < texels.size(); ++i) {
+      const stbi_uc* p = px + 4 * i;
+      texels[i] =
+          uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
+    }
+    stbi_image_free(px);
+    t.BuildMips();
+    return t;
+  }
+
+  std::optional<Texture> FindTexture(const std::string& name) {
+    for (const char* ext : {".tga", ".jpg"}) {
+      const std::string file = name + ext;
+      for (const auto& archive : archives) {
+        if (auto bytes = archive->Read(file)) {
+          if (auto t = Decode(name, *bytes)) return t;
+        }
+      }
+      if (looseRoot) {
+        std::error_code ec;
+        const auto path = *looseRoot / file;
+        const auto size = std::filesystem::file_size(path, ec);
+        if (!ec && size <= detail::kMaxArchiveEntryBytes) {
+          std::ifstream in(path, std::ios::binary);
+          std::vector<uint8_t> bytes(static_cast<size_t>(size));
+          if (in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
+            if (auto t = Decode(name, bytes)) return t;
+        }
+      }
+    }
+    return std::nullopt;
+  }
+
+  int Checker() {
+    if (checker_ < 0) {
+      Texture t;
+      t.name = "checker";
+      t.levels.push_back({8, 8, {}});
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x)
+          t.levels[0].texels.push_back((x + y) % 2 ? 0xFFFF00FFu : 0xFF000000u);  // magenta/black
+      t.BuildMips();
+      checker_ = static_cast<int>(scene_.textures.size());
+      scene_.textures.push_back(std::move(t));
+    }
+    return checker_;
+  }
+
+  void BuildMaterials() {
+    // Lightmaps first: lightmap i is texture i.
+    const LumpRange& lm = lumps_[kLightmaps];
+    for (size_t i = 0; i < lm.count; ++i) {
+      const uint8_t* src = r_.b_.data() + lm.offset + kLightmapBytes * i;
+      Texture t;
+      t.name = "lightmap " + std::to_string(i);
+      t.wrapU = t.wrapV = WrapMode::Clamp;
+      t.levels.push_back({128, 128, {}});
+      auto& texels = t.levels[0].texels;
+      texels.resize(kLightmapSide * kLightmapSide);
+      for (size_t p = 0; p < texels.size(); ++p) {
+        float c[3];
+        for (int k = 0; k < 3; ++k)
+          c[k] = src[3 * p + static_cast<size_t>(k)] * options_.overbright;
+        // Hue-preserving clamp: scale the whole colour down by its brightest channel.
+        const float peak = std::max({c[0], c[1], c[2]});
+        const float s = peak > 255.0f ? 255.0f / peak : 1.0f;
+        uint32_t texel = 0xFF000000u;
+        for (int k = 0; k < 3; ++k) {
+          const float v = std::clamp(c[k] * s + 0.5f, 0.0f, 255.0f);
+          texel |= static_cast<uint32_t>(v) << (8 * k);
+        }
+        texels[p] = texel;
+      }
+      t.BuildMips();
+      scene_.textures.push_back(std::move(t));
+    }
+    std::map<int, int> textureOf;  // BSP texture index -> Scene texture index
+    for (const auto& [tex, lmIndex] : materialKeys_) {
+      auto it = textureOf.find(tex);
+      if (it == textureOf.end()) {
+        const std::string& name = textureNames_[static_cast<size_t>(tex)];
+        std::optional<Texture> t;
+        if (options_.loadTextures) t = FindTexture(name);
+        int index;
+        if (t) {
+          ++stats_.texturesResolved;
+          index = static_cast<int>(scene_.textures.size());
+          scene_.textures.push_back(std::move(*t));
+        } else {
+          ++stats_.texturesMissing;
+          index = Checker();
+        }
+        it = textureOf.emplace(tex, index).first;
+      }
+      Material m;
+      m.name = textureNames_[static_cast<size_t>(tex)];
+      if (lmIndex >= 0) m.name += " lm" + std::to_string(lmIndex);
+      m.diffuse = m.ambient = color4::White;  // the texture and lightmap carry the colour
+      m.diffuseTexture = it->second;
+      m.lightmap = lmIndex;
+      scene_.materials.push_back(std::move(m));
+    }
+  }
+
+  Reader r_;
+  const Quake3Options& options_;
+  Quake3Stats& stats_;
+  std::array<LumpRange, 17> lumps_{};
+  std::vector<std::string> textureNames_;
+  std::vector<Vertex> vertices_;
+  std::vector<int32_t> meshVerts_;
+  std::vector<Face> faces_;
+  Scene scene_;
+  size_t budget_ = 0;
+  std::map<std::pair<int, int>, int> materialOf_;
+  std::vector<std::pair<int, int>> materialKeys_;
+  int checker_ = -1;
+};
+
+std::vector<uint8_t> ReadFile(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw LoadError(path, "cannot open file (" + ec.message() + ")");
+  if (size > detail::kMaxArchiveEntryBytes)
+    throw LoadError(path, "file of " + std::to_string(size) + " bytes is too large");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (!in || !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
+    throw LoadError(path, "cannot read file");
+  return bytes;
+}
+
+Scene Load(const std::string& name, std::span<const uint8_t> bytes, const Quake3Options& options,
+           Quake3Stats* stats, std::vector<std::unique_ptr<detail::Pk3>> archives,
+           std::optional<std::filesystem::path> looseRoot) {
+  if (options.patchLevel < 1 || options.patchLevel > 64)
+    throw LoadError(name, "patchLevel " + std::to_string(options.patchLevel) + " is outside 1..64");
+  if (!std::isfinite(options.overbright) || options.overbright < 0.0f)
+    throw LoadError(name, "overbright must be finite and non-negative");
+  Quake3Stats local;
+  Loader loader(name, bytes, options, local);
+  loader.archives = std::move(archives);
+  loader.looseRoot = std::move(looseRoot);
+  Scene scene = loader.Run();
+  if (stats) *stats = std::move(local);
+  return scene;
+}
+
+// The other .pk3 files in `dir`, sorted by name, except `self`.
+std::vector<std::filesystem::path> SiblingArchives(const std::filesystem::path& dir,
+                                                   const std::filesystem::path& self) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir.empty() ? "." : dir, ec)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext != ".pk3") continue;
+    std::error_code eq;
+    if (!self.empty() && std::filesystem::equivalent(e.path(), self, eq)) continue;
+    out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Scene LoadQuake3FromMemory(const std::string& name, std::span<const uint8_t> bytes,
+                           const Quake3Options& options, Quake3Stats* stats) {
+  return Load(name, bytes, options, stats, {}, std::nullopt);
+}
+
+Scene LoadQuake3(const std::string& spec, const Quake3Options& options, Quake3Stats* stats) {
+  // "archive.pk3:entry" when the part before the last ':' names a .pk3 (a drive letter or a
+  // plain path has no such suffix).
+  const size_t colon = spec.rfind(':');
+  std::string archivePath, entry;
+  if (colon != std::string::npos) {
+    std::string head = spec.substr(0, colon);
+    std::string lower = head;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (lower.size() >= 4 && lower.compare(lower.size() - 4, 4, ".pk3") == 0) {
+      archivePath = std::move(head);
+      entry = spec.substr(colon + 1);
+    }
+  }
+  std::vector<std::unique_ptr<detail::Pk3>> archives;
+  auto addSiblings = [&](const std::filesystem::path& dir, const std::filesystem::path& self) {
+    if (!options.loadTextures) return;
+    for (const auto& p : SiblingArchives(dir, self)) {
+      try {
+        archives.push_back(std::make_unique<detail::Pk3>(p.string()));
+      } catch (const LoadError&) {
+        // A broken neighbour only means fewer textures.
+      }
+    }
+  };
+  if (archivePath.empty()) {
+    const std::vector<uint8_t> bytes = ReadFile(spec);
+    const std::filesystem::path root = std::filesystem::path(spec).parent_path().parent_path();
+    addSiblings(root, {});
+    return Load(spec, bytes, options, stats, std::move(archives), root);
+  }
+  auto own = std::make_unique<detail::Pk3>(archivePath);
+  std::optional<std::vector<uint8_t>> bytes = own->Read(entry);
+  if (!bytes) throw LoadError(archivePath, "no entry \"" + entry + "\" in the archive");
+  archives.push_back(std::move(own));
+  addSiblings(std::filesystem::path(archivePath).parent_path(), archivePath);
+  return Load(spec, *bytes, options, stats, std::move(archives), std::nullopt);
+}
+
+}  // namespace gimbal
