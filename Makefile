@@ -1,12 +1,14 @@
 # gimbal's two commands:
 #   make run    install what is missing, build, run the main job on the built-in default
 #   make test   install, build, run every test (release, then ASan + UBSan), check the install
-# and helpers: make build, make asan, make consumer, make bench, make format(-check), make clean.
+# and helpers: make build, make asan, make consumer, make fuzz, make bench, make format(-check),
+# make clean.
 
 JOBS ?= $(shell nproc)
+FUZZ_SECONDS ?= 20
 CMAKE_BUILD = cmake --build --preset
 
-.PHONY: data all run test build asan consumer bench format format-check clean bootstrap
+.PHONY: data all run test build asan consumer fuzz bench format format-check clean bootstrap
 
 all: build
 
@@ -28,6 +30,7 @@ test: build data
 	$(MAKE) --no-print-directory format-check
 	$(MAKE) --no-print-directory asan
 	$(MAKE) --no-print-directory consumer
+	$(MAKE) --no-print-directory fuzz
 
 asan: bootstrap data
 	@cmake --preset asan >/dev/null
@@ -36,6 +39,9 @@ asan: bootstrap data
 
 consumer: build
 	scripts/check-consumer build/release
+
+fuzz: build data
+	scripts/fuzz-smoke $(FUZZ_SECONDS)
 
 bench: build
 	./build/release/bench/gimbal_bench_math

@@ -27,6 +27,7 @@ add_library(gimbal
   io/pk3.cpp
   io/quake3.cpp
   io/image.cpp
+  io/load_scene.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC

@@ -20,5 +20,6 @@ gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60)
 
 if(GIMBAL_BUILD_APPS)
   add_test(NAME cli.exit_codes
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:gimbal_cli>)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:gimbal_cli>
+                   ${PROJECT_SOURCE_DIR}/data-cache/root)
 endif()

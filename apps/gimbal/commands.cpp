@@ -5,6 +5,7 @@ namespace gimbal::cli {
 
 std::span<const Command> Commands() {
   static const Command kCommands[] = {
+      {"info", "Describe a scene: counts, bounds, load time", SetupInfo},
       {"pipeline", "Print the transformation pipeline for a built-in cube", SetupPipeline},
   };
   return kCommands;

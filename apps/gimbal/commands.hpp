@@ -28,6 +28,7 @@ struct Command {
 std::span<const Command> Commands();
 
 // One per subcommand, defined in <name>_command.cpp.
+Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);
 
 }  // namespace gimbal::cli

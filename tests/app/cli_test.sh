@@ -3,6 +3,7 @@
 # errors exit 1 with one "gimbal: error:" line on stderr.
 set -u
 gimbal=$1
+data=${2:-}
 fail=0
 expect() {  # expect CODE STDERR_REGEX ARGS...
   local want=$1 pattern=$2
@@ -32,4 +33,19 @@ lines=$("$gimbal" pipeline --size 3x2 2>&1 >/dev/null | wc -l)
 [[ $lines == 0 ]] || { echo "FAIL: pipeline wrote to stderr"; fail=1; }
 lines=$("$gimbal" pipeline --size bad 2>&1 >/dev/null | wc -l)
 [[ $lines == 1 ]] || { echo "FAIL: a runtime error must be one line, got $lines"; fail=1; }
+
+# gimbal info on a real level (counts verified independently in tests/io/quake3_test.cpp).
+if [[ -n $data ]]; then
+  pk3="$data/usr/share/games/openarena/baseoa/pak1-maps.pk3"
+  expect 0 "" info "$pk3:maps/oa_dm1.bsp"
+  json=$("$gimbal" info --json "$pk3:maps/oa_dm1.bsp")
+  for want in '"triangles": 7532' '"vertices": 8284' '"polygon": 882' '"cameras": 8' '"format": "quake3"'; do
+    grep -q "$want" <<<"$json" || { echo "FAIL: info --json lacks $want"; fail=1; }
+  done
+  expect 1 "^gimbal: error: .*pak1-maps.pk3: no entry" info "$pk3:maps/missing.bsp"
+  expect 1 "^gimbal: error: nowhere.bsp" info nowhere.bsp
+  expect 1 "^gimbal: error: scene.xyz: unknown scene form" info scene.xyz
+  expect 2 "" info
+  expect 2 "" info "$pk3:maps/oa_dm1.bsp" --patch-level 0
+fi
 exit $fail
