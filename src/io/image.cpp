@@ -92,13 +92,16 @@ ImageF ReadPfm(const std::string& path) {
   return image;
 }
 
-Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size) {
+Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size, int maxSide) {
   if (size > size_t(1) << 30) throw LoadError(name, "image file is larger than 1 GiB");
   int w = 0, h = 0, n = 0;
   // Refuse oversized images from their header before decoding allocates for them.
   if (!stbi_info_from_memory(bytes, int(size), &w, &h, &n))
     throw LoadError(name, std::string("cannot decode image: ") + stbi_failure_reason());
   CheckSize(name, w, h);
+  if (w > maxSide || h > maxSide)
+    throw LoadError(name, "image size " + std::to_string(w) + "x" + std::to_string(h) +
+                              " exceeds the limit of " + std::to_string(maxSide));
   std::unique_ptr<stbi_uc, void (*)(void*)> data(
       stbi_load_from_memory(bytes, int(size), &w, &h, &n, 4), stbi_image_free);
   if (!data) throw LoadError(name, std::string("cannot decode image: ") + stbi_failure_reason());

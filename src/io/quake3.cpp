@@ -1,8 +1,6 @@
 // Quake III BSP (IBSP 46) reader; see quake3.hpp for the frame, winding and mesh layout.
 #include "gimbal/io/quake3.hpp"
 
-#include <stb/stb_image.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include <utility>
 
 #include "gimbal/core/error.hpp"
+#include "gimbal/io/image.hpp"
 #include "pk3.hpp"
 
 namespace gimbal {
@@ -461,27 +460,18 @@ class Loader {
     scene_.instances.push_back(inst);
   }
 
-  // An RGBA8 texture from stb_image, or nullopt if it does not decode or is too large.
+  // An RGBA8 texture, or nullopt if it does not decode or is too large (counted as missing).
   static std::optional<Texture> Decode(const std::string& name, const std::vector<uint8_t>& bytes) {
-    if (bytes.empty() || bytes.size() > static_cast<size_t>(INT32_MAX)) return std::nullopt;
-    const int size = static_cast<int>(bytes.size());
-    int w = 0, h = 0, n = 0;
-    if (!stbi_info_from_memory(bytes.data(), size, &w, &h, &n) || w <= 0 || h <= 0 ||
-        w > kMaxImageSide || h > kMaxImageSide)
+    Image image;
+    try {
+      image = DecodeImage(name, bytes.data(), bytes.size(), kMaxImageSide);
+    } catch (const LoadError&) {
       return std::nullopt;
-    stbi_uc* px = stbi_load_from_memory(bytes.data(), size, &w, &h, &n, 4);
-    if (px == nullptr) return std::nullopt;
+    }
     Texture t;
     t.name = name;
-    t.levels.push_back({w, h, {}});
-    auto& texels = t.levels[0].texels;
-    texels.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
-    for (size_t i = 0; i < texels.size(); ++i) {
-      const stbi_uc* p = px + 4 * i;
-      texels[i] =
-          uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
-    }
-    stbi_image_free(px);
+    // Image and Texture share the texel layout (bytes R, G, B, A).
+    t.levels.push_back({image.width, image.height, std::move(image.pixels)});
     t.BuildMips();
     return t;
   }

@@ -47,6 +47,8 @@ void WritePfm(const std::string& path, const ImageF& image);
 ImageF ReadPfm(const std::string& path);
 // PNG, JPEG, TGA, BMP ... through stb_image, as RGBA8.
 Image ReadImage(const std::string& path);
-Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size);
+// `name` is used in errors. Images wider or taller than `maxSide` are refused from their header,
+// before any pixel memory is allocated.
+Image DecodeImage(const std::string& name, const uint8_t* bytes, size_t size, int maxSide = 16384);
 
 }  // namespace gimbal
