@@ -47,10 +47,10 @@ bench: build
 	./build/release/bench/gimbal_bench_math
 
 format:
-	git ls-files '*.hpp' '*.cpp' | xargs clang-format -i
+	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i
 
 format-check: bootstrap
-	@git ls-files '*.hpp' '*.cpp' | xargs clang-format --dry-run -Werror && echo "format: clean"
+	@git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format --dry-run -Werror && echo "format: clean"
 
 clean:
 	rm -rf build
