@@ -7,6 +7,8 @@ configure_file(${PROJECT_SOURCE_DIR}/include/gimbal/core/version.hpp.in
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 add_library(gimbal
   core/check.cpp
@@ -36,5 +38,6 @@ target_include_directories(gimbal PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(gimbal PUBLIC cxx_std_20)
 set_target_properties(gimbal PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(gimbal PRIVATE PkgConfig::LIBZIP PkgConfig::STB)
+target_link_libraries(gimbal PRIVATE PkgConfig::LIBZIP PkgConfig::STB assimp::assimp
+                                     nlohmann_json::nlohmann_json)
 gimbal_warnings(gimbal)
