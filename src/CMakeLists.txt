@@ -30,6 +30,7 @@ add_library(gimbal
   io/quake3.cpp
   io/image.cpp
   io/load_scene.cpp
+  io/scene_file.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "gimbal/core/error.hpp"
+#include "gimbal/io/scene_file.hpp"
 
 namespace gimbal {
 namespace {
@@ -24,12 +25,16 @@ Scene LoadScene(const std::string& spec, const SceneLoadOptions& options, SceneL
   SceneLoadReport local;
   SceneLoadReport& r = report ? *report : local;
   Scene scene;
-  if (EndsWith(spec, ".bsp")) {
+  if (EndsWith(spec, ".json")) {
+    r.format = "scene-file";
+    scene = LoadSceneFile(spec);
+  } else if (EndsWith(spec, ".bsp")) {
     r.format = "quake3";
     r.quake3.emplace();
     scene = LoadQuake3(spec, options.quake3, &*r.quake3);
   } else {
-    throw LoadError(spec, "unknown scene form (expected level.bsp or pak.pk3:maps/level.bsp)");
+    throw LoadError(
+        spec, "unknown scene form (expected scene.json, level.bsp or pak.pk3:maps/level.bsp)");
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return scene;

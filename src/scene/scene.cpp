@@ -35,6 +35,36 @@ void Texture::BuildMips() {
   }
 }
 
+void Scene::Append(Scene&& other, const matrix4& world) {
+  const int meshBase = int(meshes.size()), materialBase = int(materials.size());
+  const int textureBase = int(textures.size());
+  auto shift = [](int index, int base) { return index < 0 ? index : index + base; };
+  for (Material& m : other.materials) {
+    m.diffuseTexture = shift(m.diffuseTexture, textureBase);
+    m.lightmap = shift(m.lightmap, textureBase);
+    materials.push_back(std::move(m));
+  }
+  for (Mesh& m : other.meshes) {
+    for (MeshRange& r : m.ranges) r.material = shift(r.material, materialBase);
+    meshes.push_back(std::move(m));
+  }
+  for (Texture& t : other.textures) textures.push_back(std::move(t));
+  for (Instance& i : other.instances)
+    instances.push_back({shift(i.mesh, meshBase), i.world * world});
+  for (Light l : other.lights) {
+    l.position = l.position * world;
+    l.direction = TransformVector(l.direction, world).Normalized();
+    lights.push_back(l);
+  }
+  for (Camera c : other.cameras) {
+    c.eye = c.eye * world;
+    c.target = c.target * world;
+    c.up = TransformVector(c.up, world).Normalized();
+    cameras.push_back(c);
+  }
+  for (Entity& e : other.entities) entities.push_back(std::move(e));
+}
+
 size_t Scene::VertexCount() const {
   size_t n = 0;
   for (const Mesh& m : meshes) n += m.positions.size();

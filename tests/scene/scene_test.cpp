@@ -38,5 +38,40 @@ TEST(Scene, CountsAndBoundsFollowInstances) {
   EXPECT_EQ(b.max, point3(11, 1, 0));
 }
 
+TEST(Scene, AppendReindexesAndPlacesTheOtherScene) {
+  Scene a;
+  a.materials.resize(2);
+  a.textures.resize(3);
+  a.meshes.resize(1);
+  a.instances.push_back({0, matrix4()});
+  Scene b;
+  Material m;
+  m.diffuseTexture = 0;
+  m.lightmap = -1;
+  b.materials.push_back(m);
+  b.textures.resize(1);
+  Mesh mesh;
+  mesh.ranges.push_back({0, 3, 0});
+  b.meshes.push_back(mesh);
+  b.instances.push_back({0, matrix4::Translation({1, 0, 0})});
+  Light l;
+  l.position = {0, 0, 1};
+  l.direction = {0, 0, 1};
+  b.lights.push_back(l);
+  a.Append(std::move(b), matrix4::YRot(kHalfPi));
+  ASSERT_EQ(a.materials.size(), 3u);
+  EXPECT_EQ(a.materials[2].diffuseTexture, 3);  // after a's three textures
+  EXPECT_EQ(a.materials[2].lightmap, -1);       // "none" stays none
+  ASSERT_EQ(a.meshes.size(), 2u);
+  EXPECT_EQ(a.meshes[1].ranges[0].material, 2);
+  ASSERT_EQ(a.instances.size(), 2u);
+  EXPECT_EQ(a.instances[1].mesh, 1);
+  // Its own transform first, then the placement: (1, 0, 0) turned 90 degrees about y.
+  EXPECT_TRUE(ApproxEqual(point3() * a.instances[1].world, point3(0, 0, -1), 1e-6f));
+  ASSERT_EQ(a.lights.size(), 1u);
+  EXPECT_TRUE(ApproxEqual(a.lights[0].position, point3(1, 0, 0), 1e-6f));
+  EXPECT_TRUE(ApproxEqual(a.lights[0].direction, point3(1, 0, 0), 1e-6f));
+}
+
 }  // namespace
 }  // namespace gimbal

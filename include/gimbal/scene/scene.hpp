@@ -126,6 +126,9 @@ struct Scene {
   color4 ambient{0.2f, 0.2f, 0.2f, 1.0f};  // D3DRS_AMBIENT
 
   size_t VertexCount() const;
+  // Moves `other`'s meshes, materials, textures, lights, cameras and entities into this scene
+  // (re-indexed), placing its instances under `world` (lights and cameras transformed too).
+  void Append(Scene&& other, const matrix4& world = matrix4::Identity);
   size_t TriangleCount() const;  // over instances (each instance counts its mesh)
   aabb3 Bounds() const;          // of every instance in world space
 };
