@@ -25,6 +25,8 @@ add_library(gimbal
   math/point3.cpp
   math/quat.cpp
   scene/scene.cpp
+  scene/primitives.cpp
+  scene/builtin.cpp
   # io: readers and writers (io/*.cpp)
   io/pk3.cpp
   io/quake3.cpp

@@ -7,6 +7,7 @@
 
 #include "gimbal/core/error.hpp"
 #include "gimbal/io/scene_file.hpp"
+#include "gimbal/scene/builtin.hpp"
 
 namespace gimbal {
 namespace {
@@ -25,7 +26,10 @@ Scene LoadScene(const std::string& spec, const SceneLoadOptions& options, SceneL
   SceneLoadReport local;
   SceneLoadReport& r = report ? *report : local;
   Scene scene;
-  if (EndsWith(spec, ".json")) {
+  if (spec.rfind("builtin:", 0) == 0) {
+    r.format = "builtin";
+    scene = MakeBuiltinScene(spec.substr(8));
+  } else if (EndsWith(spec, ".json")) {
     r.format = "scene-file";
     scene = LoadSceneFile(spec);
   } else if (EndsWith(spec, ".bsp")) {

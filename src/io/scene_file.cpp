@@ -256,6 +256,14 @@ class Parser {
   std::map<std::string, int> materialsByName_;
 };
 
+// nlohmann's message without its "[json.exception.parse_error.101] " prefix.
+std::string Message(const json::exception& e) {
+  std::string what = e.what();
+  if (const size_t colon = what.find("] "); colon != std::string::npos)
+    what = what.substr(colon + 2);
+  return what;
+}
+
 }  // namespace
 
 Scene ParseSceneFile(const std::string& name, const std::string& text, const std::string& baseDir) {
@@ -266,10 +274,10 @@ Scene ParseSceneFile(const std::string& name, const std::string& text, const std
   try {
     root = json::parse(text);
   } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    if (const size_t colon = what.find("] "); colon != std::string::npos)
-      what = what.substr(colon + 2);
-    throw LoadError::AtOffset(name, "invalid JSON: " + what, e.byte ? e.byte - 1 : 0);  // 1-based
+    throw LoadError::AtOffset(name, "invalid JSON: " + Message(e),
+                              e.byte ? e.byte - 1 : 0);  // 1-based
+  } catch (const json::exception& e) {  // e.g. out_of_range for a number too large to store
+    throw LoadError(name, "invalid JSON: " + Message(e));
   }
   struct Depth {
     Depth() { ++gNesting; }

@@ -96,6 +96,23 @@ TEST_F(SceneFile, NestedFilesArePlacedByTheirTransformAndPathsAreRelative) {
   EXPECT_TRUE(ApproxEqual(s.cameras[0].up, point3(0, 1, 0), 1e-6f));
 }
 
+TEST_F(SceneFile, BuiltinObjectsTakeTheOverrideMaterial) {
+  const std::string path = Write("two.json", R"({
+    "materials": [{"name": "gold", "diffuse": [1, 0.8, 0.2], "specular": [1, 1, 1], "power": 50}],
+    "objects": [{"scene": "builtin:cube", "material": "gold", "translate": [3, 0, 0]},
+                {"scene": "builtin:cube", "scale": [1, 2, 1]}]})");
+  const Scene s = LoadSceneFile(path);
+  const Scene cube = LoadScene("builtin:cube");
+  EXPECT_EQ(s.instances.size(), 2 * cube.instances.size());
+  EXPECT_EQ(s.TriangleCount(), 2 * cube.TriangleCount());
+  // The first object's ranges all use "gold" (material 0); the second keeps its own.
+  for (const MeshRange& r : s.meshes[0].ranges) EXPECT_EQ(r.material, 0);
+  EXPECT_EQ(s.materials.size(), 1 + cube.materials.size());
+  const aabb3 b = s.Bounds();
+  EXPECT_TRUE(ApproxEqual(b.max, point3(3.5f, 1.0f, 0.5f), 1e-5f)) << b.max;
+  EXPECT_TRUE(ApproxEqual(b.min, point3(-0.5f, -1.0f, -0.5f), 1e-5f)) << b.min;
+}
+
 TEST_F(SceneFile, SelfInclusionStopsWithAnError) {
   const std::string path = Write("loop.json", R"({"objects": [{"scene": "loop.json"}]})");
   try {
@@ -110,6 +127,9 @@ TEST_F(SceneFile, BadInputIsOneLineNamingFieldAndProblem) {
   EXPECT_NE(ErrorFor("{\"lights\": [}").find("invalid JSON"), std::string::npos);
   EXPECT_NE(ErrorFor("{\"lights\": [}").find("(at offset 12)"), std::string::npos);
   EXPECT_NE(ErrorFor("[1, 2]").find("/: expected an object"), std::string::npos);
+  // Found by the fuzzer: a number too large for a double is nlohmann's out_of_range.
+  EXPECT_NE(ErrorFor(R"({"ambient": [0.4e4444444444, 0, 0]})").find("invalid JSON"),
+            std::string::npos);
   EXPECT_NE(ErrorFor(R"({"light": []})").find("/light: unknown field"), std::string::npos);
   EXPECT_NE(ErrorFor(R"({"lights": [{"type": "point", "position": [1, 2]}]})")
                 .find("/lights/0/position: expected an array of 3 numbers"),

@@ -1,5 +1,6 @@
-// One entry point for every scene form the command line accepts: scene files (scene.json),
-// Quake III levels ("path/level.bsp" or "path/pak.pk3:maps/level.bsp").
+// One entry point for every scene form the command line accepts: built-in scenes
+// ("builtin:showcase", BuiltinSceneNames()), scene files (scene.json), Quake III levels
+// ("path/level.bsp" or "path/pak.pk3:maps/level.bsp").
 #pragma once
 
 #include <optional>
@@ -16,7 +17,7 @@ struct SceneLoadOptions {
 
 // What a load found beyond the scene itself.
 struct SceneLoadReport {
-  std::string format;  // "scene-file", "quake3"
+  std::string format;  // "builtin", "scene-file", "quake3"
   double seconds = 0.0;
   std::optional<Quake3Stats> quake3;
 };
