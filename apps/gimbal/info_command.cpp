@@ -99,7 +99,9 @@ int Run(const Options& o) {
 
 Action SetupInfo(CLI::App& app) {
   auto options = std::make_shared<Options>();
-  app.add_option("scene", options->scene, "level.bsp or pak.pk3:maps/level.bsp")->required();
+  app.add_option("scene", options->scene,
+                 "builtin:NAME, scene.json, level.bsp or pak.pk3:maps/level.bsp")
+      ->required();
   app.add_flag("--json", options->json, "Print JSON instead of text");
   app.add_option("--patch-level", options->patchLevel,
                  "Quake III patch tessellation per 3x3 piece (1..64)")
