@@ -37,11 +37,6 @@ class Parser {
       for (size_t i = 0; i < Array(root["materials"], p).size(); ++i)
         ReadMaterial(root["materials"][i], p / i);
     }
-    if (root.contains("objects")) {
-      const Ptr p = top / "objects";
-      for (size_t i = 0; i < Array(root["objects"], p).size(); ++i)
-        ReadObject(root["objects"][i], p / i);
-    }
     if (root.contains("lights")) {
       const Ptr p = top / "lights";
       for (size_t i = 0; i < Array(root["lights"], p).size(); ++i)
@@ -51,6 +46,12 @@ class Parser {
       const Ptr p = top / "cameras";
       for (size_t i = 0; i < Array(root["cameras"], p).size(); ++i)
         ReadCamera(root["cameras"][i], p / i);
+    }
+    // After the file's own lights and cameras, so that its first camera is the default view.
+    if (root.contains("objects")) {
+      const Ptr p = top / "objects";
+      for (size_t i = 0; i < Array(root["objects"], p).size(); ++i)
+        ReadObject(root["objects"][i], p / i);
     }
     return std::move(scene_);
   }
