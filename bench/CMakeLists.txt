@@ -10,6 +10,13 @@ target_compile_definitions(gimbal_bench_math PRIVATE GLM_FORCE_INTRINSICS
                            GLM_FORCE_LEFT_HANDED)
 gimbal_warnings(gimbal_bench_math)
 
+find_package(assimp REQUIRED)
+add_executable(gimbal_bench_load load_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_load PRIVATE gimbal::gimbal benchmark::benchmark assimp::assimp
+                                                PkgConfig::LIBZIP)
+target_compile_definitions(gimbal_bench_load PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+gimbal_warnings(gimbal_bench_load)
+
 # A smoke run in the test suite checks that the benchmark builds, validates and prints its
 # ratios; it times nothing that a test asserts on.
 if(GIMBAL_BUILD_TESTS)

@@ -5,7 +5,7 @@ configure_file(${PROJECT_SOURCE_DIR}/include/gimbal/core/version.hpp.in
 # and gimbal.pc name them).
 # (pkg-config for libzip too: Debian's libzip CMake package needs its command-line tools.)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -32,6 +32,7 @@ add_library(gimbal
   io/quake3.cpp
   io/image.cpp
   io/load_scene.cpp
+  io/mesh_file.cpp
   io/scene_file.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)

@@ -32,6 +32,10 @@ Scene LoadScene(const std::string& spec, const SceneLoadOptions& options, SceneL
   } else if (EndsWith(spec, ".json")) {
     r.format = "scene-file";
     scene = LoadSceneFile(spec);
+  } else if (IsMeshFileExtension(spec)) {
+    r.format = "mesh";
+    r.mesh.emplace();
+    scene = LoadMeshFile(spec, options.mesh, &*r.mesh);
   } else if (EndsWith(spec, ".bsp")) {
     r.format = "quake3";
     r.quake3.emplace();
