@@ -43,8 +43,9 @@ consumer: build
 fuzz: build data
 	scripts/fuzz-smoke $(FUZZ_SECONDS)
 
-bench: build
+bench: build data
 	./build/release/bench/gimbal_bench_math
+	./build/release/bench/gimbal_bench_load
 
 format:
 	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i

@@ -24,6 +24,9 @@ nlohmann::json Describe(const Scene& s, const SceneLoadReport& r, const std::str
   if (r.quake3) {
     texturesResolved = r.quake3->texturesResolved;
     texturesMissing = r.quake3->texturesMissing;
+  } else if (r.mesh) {
+    texturesResolved = r.mesh->texturesResolved;
+    texturesMissing = r.mesh->texturesMissing;
   }
   const aabb3 b = s.Bounds();
   nlohmann::json j = {
@@ -100,7 +103,8 @@ int Run(const Options& o) {
 Action SetupInfo(CLI::App& app) {
   auto options = std::make_shared<Options>();
   app.add_option("scene", options->scene,
-                 "builtin:NAME, scene.json, level.bsp or pak.pk3:maps/level.bsp")
+                 "builtin:NAME, scene.json, a mesh file (.obj .ply .3ds .gltf ...), level.bsp or "
+                 "pak.pk3:maps/level.bsp")
       ->required();
   app.add_flag("--json", options->json, "Print JSON instead of text");
   app.add_option("--patch-level", options->patchLevel,
