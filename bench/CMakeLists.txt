@@ -21,4 +21,5 @@ gimbal_warnings(gimbal_bench_load)
 # ratios; it times nothing that a test asserts on.
 if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.math_smoke COMMAND gimbal_bench_math --smoke)
+  add_test(NAME bench.load_smoke COMMAND gimbal_bench_load --smoke)
 endif()
