@@ -34,6 +34,10 @@ add_library(gimbal
   io/load_scene.cpp
   io/mesh_file.cpp
   io/scene_file.cpp
+  # raster: the transformation pipeline and the rasterizer
+  raster/lighting.cpp
+  raster/renderer.cpp
+  raster/thread_pool.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC

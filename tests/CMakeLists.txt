@@ -10,6 +10,7 @@ file(GLOB GIMBAL_TEST_SOURCES CONFIGURE_DEPENDS ${_globs})
 add_executable(gimbal_tests ${GIMBAL_TEST_SOURCES})
 target_include_directories(gimbal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gimbal_tests PRIVATE gimbal::gimbal GTest::gtest GTest::gtest_main glm::glm)
+target_link_libraries(gimbal_tests PRIVATE gimbal_osmesa_peer)  # test-only peer renderer
 # GLM in its left-handed, zero-to-one form is the oracle; its SIMD path is not needed here.
 target_compile_definitions(gimbal_tests PRIVATE GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_LEFT_HANDED
                                                 GLM_ENABLE_EXPERIMENTAL)

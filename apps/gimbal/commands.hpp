@@ -30,5 +30,6 @@ std::span<const Command> Commands();
 // One per subcommand, defined in <name>_command.cpp.
 Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);
+Action SetupRender(CLI::App& app);
 
 }  // namespace gimbal::cli

@@ -1,0 +1,105 @@
+// The transformation pipeline and the software rasterizer: object -> world -> view -> clip
+// (clipped against the near and far planes and a guard band) -> divide by w -> viewport, then
+// a z-buffer and one of the shading models.
+//
+// How a frame is drawn (all stages share a pool of N threads; the image does not depend on N):
+//  1. vertices: world * view * projection in batches (the math core's SIMD path), view-space
+//     positions and normals, Gouraud colours;
+//  2. triangles: clipping, perspective divide, viewport, back-face culling, 8-bit sub-pixel
+//     fixed-point setup, binning into 64x64 tiles in submission order;
+//  3. tiles: each tile is rasterized (top-left fill rule, depth test less-or-equal, depth in
+//     [0, 1]) into a tile-local depth and triangle-id buffer, then every covered pixel is shaded
+//     once with perspective-correct attributes (a visibility buffer: no shading of hidden
+//     fragments).
+// Buffers live in the Renderer and are reused: after the first frame of a size, drawing does
+// not allocate unless the scene grows.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "gimbal/io/image.hpp"
+#include "gimbal/math/color.hpp"
+#include "gimbal/math/matrix4.hpp"
+#include "gimbal/raster/lighting.hpp"
+#include "gimbal/scene/scene.hpp"
+
+namespace gimbal {
+
+// flat: the seed's Lambert model, lit once per triangle with its face normal; gouraud: lit per
+// vertex, colours interpolated; phong: normals and positions interpolated, lit per pixel;
+// depth: grey from the view distance (white at the near plane, black at the far one, on a log
+// scale); normals: the view-space normal as 0.5 + 0.5 * n.
+enum class Shading { Flat, Gouraud, Phong, Depth, Normals };
+
+// Which screen-space winding is culled. Front faces are clockwise on the y-down screen, so
+// CullMode::CCW (Direct3D's default) culls back faces.
+enum class CullMode { None, CW, CCW };
+
+struct RenderOptions {
+  int width = 1280, height = 720;
+  Shading shading = Shading::Gouraud;
+  CullMode cull = CullMode::CCW;
+  color4 background = color4::Black;
+  int threads = 0;  // 0: every hardware thread
+  LightingOptions lighting;
+  bool textures = true;  // diffuse textures and lightmaps
+};
+
+// Where the camera is: world-to-view and projection matrices (row vectors, depth in [0, 1]).
+struct View {
+  matrix4 view;
+  matrix4 projection;
+  float zNear = 0.1f, zFar = 1000.0f;  // for the depth view
+};
+
+// The seed's camera as a View for a width x height image (ProjectionHorizontalFov).
+View MakeView(const Camera& camera, int width, int height);
+
+// A camera looking at the scene's bounds from the front (-z), slightly above, as close as it can
+// while the whole box stays in view; near and far planes hug the box. Used when a scene has no
+// camera of its own.
+Camera FramingCamera(const Scene& scene, float fovX, int width, int height);
+
+struct RenderStats {
+  size_t trianglesIn = 0;       // over instances
+  size_t trianglesClipped = 0;  // that needed clipping (the rest were inside the guard band)
+  size_t trianglesCulled = 0;   // back faces, zero-area and fully outside
+  size_t trianglesDrawn = 0;    // after clipping, set up and binned
+  size_t pixelsShaded = 0;      // covered pixels (each shaded once)
+};
+
+class Renderer {
+ public:
+  explicit Renderer(const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const RenderOptions& Options() const { return options_; }
+  int ThreadCount() const;
+
+  // Draws every instance of `scene` lit by `lights` (world space) and `ambient` (D3DRS_AMBIENT)
+  // into `out` (resized to the options' size). `depth`, when given, receives the z-buffer
+  // (1 channel, 1 where nothing was drawn).
+  void Render(const Scene& scene, const View& view, std::span<const Light> lights,
+              const color4& ambient, Image& out, ImageF* depth = nullptr,
+              RenderStats* stats = nullptr);
+  // The scene's own lights and ambient.
+  void Render(const Scene& scene, const View& view, Image& out, ImageF* depth = nullptr,
+              RenderStats* stats = nullptr);
+
+  // For tests of the fill rule: how many times each pixel is covered by the triangles that
+  // survive clipping and culling, with no depth test (row-major, top row first).
+  std::vector<uint16_t> Coverage(const Scene& scene, const View& view);
+
+  struct Impl;
+
+ private:
+  RenderOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gimbal

@@ -1,0 +1,704 @@
+#include "gimbal/raster/renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "frame.hpp"
+#include "gimbal/core/check.hpp"
+#include "gimbal/math/batch.hpp"
+#include "shaders.hpp"
+#include "thread_pool.hpp"
+
+namespace gimbal {
+
+using detail::FrameMaterial;
+using detail::TriSetup;
+using detail::Varying;
+
+namespace {
+
+constexpr int kTileShift = 6;
+constexpr int kTileSize = 1 << kTileShift;  // 64 x 64 pixel tiles
+constexpr int kSubPixelBits = 8;            // fixed-point screen coordinates
+constexpr int kSubPixel = 1 << kSubPixelBits;
+constexpr uint32_t kVertexChunk = 8192;    // vertices per vertex-stage task
+constexpr uint32_t kTriangleChunk = 8192;  // input triangles per setup task
+constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
+constexpr uint32_t kClippedVertex = 0x80000000u;
+constexpr int kMaxSide = 16384;
+// Screen coordinates stay within +-kGuardPixels: the edge functions' products then fit int64
+// with room to spare (2^23 * 2^23 * 2).
+constexpr float kGuardPixels = 16384.0f;
+
+struct ClipVertex {
+  point4 clip;
+  Varying v;
+};
+
+Varying Lerp(const Varying& a, const Varying& b, float t) {
+  Varying r;
+  r.position = a.position + (b.position - a.position) * t;
+  r.normal = a.normal + (b.normal - a.normal) * t;
+  r.uv0 = {a.uv0.u + (b.uv0.u - a.uv0.u) * t, a.uv0.v + (b.uv0.v - a.uv0.v) * t};
+  r.uv1 = {a.uv1.u + (b.uv1.u - a.uv1.u) * t, a.uv1.v + (b.uv1.v - a.uv1.v) * t};
+  r.diffuse = a.diffuse + (b.diffuse - a.diffuse) * t;
+  r.specular = a.specular + (b.specular - a.specular) * t;
+  return r;
+}
+
+bool Finite(const point4& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w);
+}
+
+}  // namespace
+
+View MakeView(const Camera& camera, int width, int height) {
+  View v;
+  v.view = matrix4::CameraLookAt(camera.eye, camera.target, camera.up);
+  v.projection = matrix4::ProjectionHorizontalFov(camera.fovX, float(width), float(height),
+                                                  camera.zNear, camera.zFar);
+  v.zNear = camera.zNear;
+  v.zFar = camera.zFar;
+  return v;
+}
+
+Camera FramingCamera(const Scene& scene, float fovX, int width, int height) {
+  const aabb3 b = scene.Bounds();
+  Camera c;
+  c.fovX = fovX;
+  if (b.IsEmpty()) return c;
+  const point3 centre = (b.min + b.max) * 0.5f;
+  const point3 half = (b.max - b.min) * 0.5f;
+  const float radius = std::max(half.Mag(), 1e-3f);
+  const float tanX = std::tan(0.5f * fovX);
+  const float tanY = tanX * float(height) / float(width);
+  // The box's front face must fit both ways; its depth adds to the distance.
+  const float distance = std::max(half.x / tanX, half.y / tanY) * 1.08f + half.z + 1e-3f * radius;
+  const point3 dir = point3(0.0f, 0.2f, -1.0f).Normalized();
+  c.target = centre;
+  c.eye = centre + dir * distance;
+  c.zNear = std::max(distance - radius * 1.5f, distance * 1e-3f);
+  c.zFar = distance + radius * 1.5f;
+  return c;
+}
+
+struct Renderer::Impl {
+  explicit Impl(int threads) : pool(threads), scratch(static_cast<size_t>(threads)) {}
+
+  struct InstanceWork {
+    const Mesh* mesh = nullptr;
+    matrix4 toClip, toView, normalMatrix;
+    uint32_t vertexBase = 0;
+  };
+  struct VertexTask {
+    uint32_t instance, begin, end;
+  };
+  // Triangles [first, first + count) of one instance's mesh, all of one material.
+  struct Chunk {
+    uint32_t instance = 0, first = 0, count = 0;
+    int32_t material = 0;
+    std::vector<TriSetup> tris;
+    std::vector<Varying> clipped;
+    std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
+    size_t clippedTriangles = 0, culled = 0;
+  };
+  struct WorkerScratch {
+    std::vector<point3> a, b;
+    std::array<float, kTileSize * kTileSize> depth;
+    std::array<uint32_t, kTileSize * kTileSize> id;
+  };
+
+  void Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
+               const color4& ambient, const RenderOptions& options);
+  void VertexStage(const RenderOptions& options);
+  void SetupStage(const RenderOptions& options);
+  void SetupChunk(Chunk& chunk, const RenderOptions& options);
+  void Emit(Chunk& chunk, const std::array<point4, 3>& p, const std::array<uint32_t, 3>& index,
+            const LitColor& flat, const RenderOptions& options);
+  void ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri, const LitColor& flat,
+                   const RenderOptions& options);
+  void RasterTile(int tile, int worker, const RenderOptions& options);
+  template <class Shader>
+  void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
+  LitColor FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1, uint32_t i2) const;
+
+  detail::ThreadPool pool;
+  std::vector<InstanceWork> instances;
+  std::vector<VertexTask> vertexTasks;
+  std::vector<point4> clip;
+  std::vector<Varying> varyings;
+  std::vector<int32_t> vertexMaterial;   // -1: not referenced by any triangle
+  std::vector<FrameMaterial> materials;  // the scene's, then the default one
+  std::vector<Chunk> chunks;
+  size_t chunkCount = 0;
+  std::vector<WorkerScratch> scratch;
+  std::vector<size_t> tilePixels;
+  std::vector<uint16_t>* coverage = nullptr;  // Coverage(): count instead of depth-testing
+  LightRig rig;
+  detail::ShadeEnv env;
+  int tilesX = 0, tilesY = 0;
+  float guard = 1.0f;  // guard band in units of w
+};
+
+namespace {
+
+// The material index a chunk uses for a mesh range: the default material sits after the
+// scene's.
+int32_t MaterialSlot(int material, size_t sceneMaterials) {
+  return material >= 0 && size_t(material) < sceneMaterials ? material
+                                                            : static_cast<int32_t>(sceneMaterials);
+}
+
+}  // namespace
+
+void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
+                             const color4& ambient, const RenderOptions& options) {
+  rig.Set(lights, ambient, view.view, options.lighting);
+
+  materials.resize(scene.materials.size() + 1);
+  for (size_t i = 0; i <= scene.materials.size(); ++i) {
+    static const Material kDefault;
+    const Material& m = i < scene.materials.size() ? scene.materials[i] : kDefault;
+    FrameMaterial& f = materials[i];
+    f.colors = {m.ambient, m.diffuse, m.specular, m.emissive, m.power};
+    auto texture = [&](int index) -> const Texture* {
+      if (index < 0 || size_t(index) >= scene.textures.size()) return nullptr;
+      const Texture& t = scene.textures[size_t(index)];
+      return t.levels.empty() || t.Width() <= 0 || t.Height() <= 0 ? nullptr : &t;
+    };
+    f.texture = texture(m.diffuseTexture);
+    f.lightmap = texture(m.lightmap);
+    f.vertexDiffuse = false;
+  }
+
+  // Instances, their vertex ranges in the frame arrays, and the setup chunks.
+  const matrix4 viewProjection = view.view * view.projection;
+  instances.clear();
+  vertexTasks.clear();
+  chunkCount = 0;
+  uint32_t vertexCount = 0;
+  for (const Instance& inst : scene.instances) {
+    if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+    const Mesh& mesh = scene.meshes[size_t(inst.mesh)];
+    if (mesh.positions.empty() || mesh.indices.size() < 3) continue;
+    InstanceWork w;
+    w.mesh = &mesh;
+    w.toView = inst.world * view.view;
+    w.toClip = inst.world * viewProjection;
+    w.normalMatrix = matrix4::NormalMatrix(w.toView);
+    w.vertexBase = vertexCount;
+    const auto id = static_cast<uint32_t>(instances.size());
+    instances.push_back(w);
+    const auto n = static_cast<uint32_t>(mesh.positions.size());
+    for (uint32_t b = 0; b < n; b += kVertexChunk)
+      vertexTasks.push_back({id, b, std::min(n, b + kVertexChunk)});
+    vertexCount += n;
+
+    auto addChunks = [&](uint32_t firstTri, uint32_t triCount, int material) {
+      for (uint32_t t = 0; t < triCount; t += kTriangleChunk) {
+        if (chunkCount == chunks.size()) chunks.emplace_back();
+        Chunk& c = chunks[chunkCount++];
+        c.instance = id;
+        c.first = firstTri + t;
+        c.count = std::min(kTriangleChunk, triCount - t);
+        c.material = MaterialSlot(material, scene.materials.size());
+      }
+    };
+    const auto triangles = static_cast<uint32_t>(mesh.indices.size() / 3);
+    if (mesh.ranges.empty()) {
+      addChunks(0, triangles, -1);
+    } else {
+      for (const MeshRange& r : mesh.ranges) {
+        const uint32_t first = r.firstIndex / 3;
+        if (first >= triangles) continue;
+        addChunks(first, std::min(r.indexCount / 3, triangles - first), r.material);
+      }
+    }
+  }
+  clip.resize(vertexCount);
+  varyings.resize(vertexCount);
+
+  // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins).
+  vertexMaterial.assign(vertexCount, -1);
+  if (options.shading == Shading::Gouraud) {
+    for (size_t c = 0; c < chunkCount; ++c) {
+      const Chunk& chunk = chunks[c];
+      const InstanceWork& w = instances[chunk.instance];
+      const auto& idx = w.mesh->indices;
+      const size_t n = w.mesh->positions.size();
+      for (size_t i = size_t(chunk.first) * 3; i < (size_t(chunk.first) + chunk.count) * 3; ++i)
+        if (idx[i] < n) vertexMaterial[w.vertexBase + idx[i]] = chunk.material;
+    }
+  }
+
+  env.rig = &rig;
+  env.materials = materials.data();
+  env.textures = options.textures;
+  env.zNear = view.zNear > 0.0f ? view.zNear : 1e-3f;
+  env.zFar = view.zFar > env.zNear ? view.zFar : env.zNear * 2.0f;
+
+  tilesX = (options.width + kTileSize - 1) / kTileSize;
+  tilesY = (options.height + kTileSize - 1) / kTileSize;
+  const size_t tiles = size_t(tilesX) * size_t(tilesY);
+  for (size_t c = 0; c < chunkCount; ++c) {
+    Chunk& chunk = chunks[c];
+    chunk.tris.clear();
+    chunk.clipped.clear();
+    chunk.bins.resize(tiles);
+    for (auto& b : chunk.bins) b.clear();
+    chunk.clippedTriangles = chunk.culled = 0;
+  }
+  tilePixels.assign(tiles, 0);
+  guard = kGuardPixels / (0.5f * float(std::max(options.width, options.height))) - 1.0f;
+}
+
+void Renderer::Impl::VertexStage(const RenderOptions& options) {
+  const bool gouraud = options.shading == Shading::Gouraud;
+  pool.Run(static_cast<int>(vertexTasks.size()), [&](int task, int worker) {
+    const VertexTask& t = vertexTasks[size_t(task)];
+    const InstanceWork& w = instances[t.instance];
+    const Mesh& mesh = *w.mesh;
+    const size_t n = t.end - t.begin;
+    const std::span<const point3> positions(mesh.positions.data() + t.begin, n);
+    TransformPoints(positions, std::span<point4>(clip.data() + w.vertexBase + t.begin, n),
+                    w.toClip);
+    WorkerScratch& s = scratch[size_t(worker)];
+    s.a.resize(kVertexChunk);
+    s.b.resize(kVertexChunk);
+    TransformPoints(positions, std::span<point3>(s.a.data(), n), w.toView);
+    const bool hasNormals = mesh.normals.size() == mesh.positions.size();
+    if (hasNormals)
+      TransformNormals(std::span<const point3>(mesh.normals.data() + t.begin, n),
+                       std::span<point3>(s.b.data(), n), w.normalMatrix);
+    const bool hasUv0 = mesh.uv0.size() == mesh.positions.size();
+    const bool hasUv1 = mesh.uv1.size() == mesh.positions.size();
+    const bool hasColors = mesh.colors.size() == mesh.positions.size();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t src = t.begin + i;
+      Varying& v = varyings[w.vertexBase + src];
+      v.position = s.a[i];
+      v.normal = hasNormals ? s.b[i] : point3();
+      v.uv0 = hasUv0 ? mesh.uv0[src] : uv2{};
+      v.uv1 = hasUv1 ? mesh.uv1[src] : uv2{};
+      v.diffuse = hasColors ? mesh.colors[src] : color4::White;
+      v.specular = color3();
+      if (!gouraud) continue;
+      const int32_t m = vertexMaterial[w.vertexBase + src];
+      if (m < 0) continue;
+      const FrameMaterial& fm = materials[size_t(m)];
+      if (fm.lightmap != nullptr && options.textures) continue;
+      SurfaceColors colors = fm.colors;
+      if (hasColors) colors.diffuse = v.diffuse;  // D3DMCS_COLOR1, Direct3D's default
+      const LitColor lit = LightPoint(rig, colors, v.position, v.normal);
+      v.diffuse = lit.diffuse;
+      v.specular = lit.specular;
+    }
+  });
+}
+
+LitColor Renderer::Impl::FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1,
+                                   uint32_t i2) const {
+  const Varying &a = varyings[i0], &b = varyings[i1], &c = varyings[i2];
+  const FrameMaterial& fm = materials[size_t(chunk.material)];
+  SurfaceColors colors = fm.colors;
+  const Mesh& mesh = *instances[chunk.instance].mesh;
+  if (mesh.colors.size() == mesh.positions.size())
+    colors.diffuse = (a.diffuse + b.diffuse + c.diffuse) * (1.0f / 3.0f);
+  const point3 normal = ((b.position - a.position) ^ (c.position - a.position)).Normalized();
+  return LightPoint(rig, colors, (a.position + b.position + c.position) * (1.0f / 3.0f), normal);
+}
+
+void Renderer::Impl::Emit(Chunk& chunk, const std::array<point4, 3>& p,
+                          const std::array<uint32_t, 3>& index, const LitColor& flat,
+                          const RenderOptions& options) {
+  const float halfW = 0.5f * float(options.width), halfH = 0.5f * float(options.height);
+  float sx[3], sy[3], z[3], invW[3];
+  int64_t X[3], Y[3];
+  for (int k = 0; k < 3; ++k) {
+    if (!(p[size_t(k)].w > 0.0f)) {
+      ++chunk.culled;
+      return;
+    }
+    invW[k] = 1.0f / p[size_t(k)].w;
+    sx[k] = (p[size_t(k)].x * invW[k] + 1.0f) * halfW;
+    sy[k] = (1.0f - p[size_t(k)].y * invW[k]) * halfH;
+    z[k] = p[size_t(k)].z * invW[k];
+    if (!(std::fabs(sx[k]) <= kGuardPixels * 1.5f && std::fabs(sy[k]) <= kGuardPixels * 1.5f)) {
+      ++chunk.culled;
+      return;
+    }
+    X[k] = std::lrint(sx[k] * float(kSubPixel));
+    Y[k] = std::lrint(sy[k] * float(kSubPixel));
+  }
+  const int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+  // area > 0: clockwise on the y-down screen (a front face).
+  if (area == 0 || (options.cull == CullMode::CCW && area < 0) ||
+      (options.cull == CullMode::CW && area > 0)) {
+    ++chunk.culled;
+    return;
+  }
+  int o[3] = {0, 1, 2};
+  if (area < 0) std::swap(o[1], o[2]);
+
+  const int64_t minXf = std::min({X[0], X[1], X[2]}), maxXf = std::max({X[0], X[1], X[2]});
+  const int64_t minYf = std::min({Y[0], Y[1], Y[2]}), maxYf = std::max({Y[0], Y[1], Y[2]});
+  // Pixel x covers the sample x * 256 + 128.
+  const int64_t half = kSubPixel / 2;
+  const int64_t x0 = std::max<int64_t>(0, (minXf - half + kSubPixel - 1) >> kSubPixelBits);
+  const int64_t x1 = std::min<int64_t>(options.width - 1, (maxXf - half) >> kSubPixelBits);
+  const int64_t y0 = std::max<int64_t>(0, (minYf - half + kSubPixel - 1) >> kSubPixelBits);
+  const int64_t y1 = std::min<int64_t>(options.height - 1, (maxYf - half) >> kSubPixelBits);
+  if (x0 > x1 || y0 > y1) {
+    ++chunk.culled;
+    return;
+  }
+
+  TriSetup t;
+  for (int e = 0; e < 3; ++e) {
+    // Edge e runs between the two vertices other than o[e], in positive order.
+    const int a = o[(e + 1) % 3], b = o[(e + 2) % 3];
+    const int64_t A = Y[a] - Y[b], B = X[b] - X[a];
+    const bool topLeft = A > 0 || (A == 0 && B > 0);
+    t.a[e] = static_cast<int32_t>(A);
+    t.b[e] = static_cast<int32_t>(B);
+    t.c[e] = -(A * X[a] + B * Y[a]) - (topLeft ? 0 : 1);
+  }
+  t.minX = static_cast<int32_t>(x0);
+  t.maxX = static_cast<int32_t>(x1);
+  t.minY = static_cast<int32_t>(y0);
+  t.maxY = static_cast<int32_t>(y1);
+
+  // Float planes from the snapped coordinates, relative to vertex o[0].
+  double fx[3], fy[3];
+  for (int k = 0; k < 3; ++k) {
+    fx[k] = double(X[o[k]]) / kSubPixel;
+    fy[k] = double(Y[o[k]]) / kSubPixel;
+  }
+  const double areaD = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
+  const double inv = 1.0 / areaD;
+  // Barycentric of vertex 1 is the edge (2 -> 0) function over the area; of vertex 2, (0 -> 1).
+  const double a1 = (fy[2] - fy[0]) * inv, b1 = (fx[0] - fx[2]) * inv;
+  const double a2 = (fy[0] - fy[1]) * inv, b2 = (fx[1] - fx[0]) * inv;
+  t.refX = static_cast<float>(fx[0]);
+  t.refY = static_cast<float>(fy[0]);
+  t.bA[0] = static_cast<float>(a1);
+  t.bB[0] = static_cast<float>(b1);
+  t.bA[1] = static_cast<float>(a2);
+  t.bB[1] = static_cast<float>(b2);
+  const double z0 = z[o[0]], dz1 = double(z[o[1]]) - z0, dz2 = double(z[o[2]]) - z0;
+  t.z0 = z[o[0]];
+  t.zA = static_cast<float>(dz1 * a1 + dz2 * a2);
+  t.zB = static_cast<float>(dz1 * b1 + dz2 * b2);
+  for (int k = 0; k < 3; ++k) {
+    t.invW[k] = invW[o[k]];
+    t.vIndex[k] = index[size_t(o[k])];
+    t.v[k] = nullptr;
+  }
+  t.material = chunk.material;
+  t.flat = flat;
+
+  const auto local = static_cast<uint32_t>(chunk.tris.size());
+  chunk.tris.push_back(t);
+  for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
+    for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
+      chunk.bins[size_t(ty) * size_t(tilesX) + size_t(tx)].push_back(local);
+}
+
+void Renderer::Impl::ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri,
+                                 const LitColor& flat, const RenderOptions& options) {
+  // Sutherland-Hodgman against near (z >= 0), far (z <= w) and the guard band's four sides.
+  std::array<ClipVertex, 12> bufA, bufB;
+  ClipVertex* in = bufA.data();
+  ClipVertex* out = bufB.data();
+  int count = 3;
+  for (int k = 0; k < 3; ++k) in[k] = tri[size_t(k)];
+  const float g = guard;
+  auto distance = [g](int plane, const point4& c) {
+    switch (plane) {
+      case 0:
+        return c.z;
+      case 1:
+        return c.w - c.z;
+      case 2:
+        return g * c.w + c.x;
+      case 3:
+        return g * c.w - c.x;
+      case 4:
+        return g * c.w + c.y;
+      default:
+        return g * c.w - c.y;
+    }
+  };
+  for (int plane = 0; plane < 6 && count >= 3; ++plane) {
+    bool anyOut = false;
+    for (int k = 0; k < count; ++k) anyOut |= distance(plane, in[k].clip) < 0.0f;
+    if (!anyOut) continue;
+    int n = 0;
+    for (int k = 0; k < count; ++k) {
+      const ClipVertex& a = in[k];
+      const ClipVertex& b = in[(k + 1) % count];
+      const float da = distance(plane, a.clip), db = distance(plane, b.clip);
+      if (da >= 0.0f) out[n++] = a;
+      if ((da >= 0.0f) != (db >= 0.0f)) {
+        const float t = da / (da - db);
+        ClipVertex& c = out[n++];
+        c.clip = point4(a.clip.x + (b.clip.x - a.clip.x) * t, a.clip.y + (b.clip.y - a.clip.y) * t,
+                        a.clip.z + (b.clip.z - a.clip.z) * t, a.clip.w + (b.clip.w - a.clip.w) * t);
+        c.v = Lerp(a.v, b.v, t);
+      }
+    }
+    std::swap(in, out);
+    count = n;
+  }
+  if (count < 3) {
+    ++chunk.culled;
+    return;
+  }
+  ++chunk.clippedTriangles;
+  const auto base = static_cast<uint32_t>(chunk.clipped.size());
+  for (int k = 0; k < count; ++k) chunk.clipped.push_back(in[k].v);
+  for (int k = 1; k + 1 < count; ++k) {
+    Emit(chunk, {in[0].clip, in[k].clip, in[k + 1].clip},
+         {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
+          (base + uint32_t(k) + 1) | kClippedVertex},
+         flat, options);
+  }
+}
+
+void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
+  const InstanceWork& w = instances[chunk.instance];
+  const Mesh& mesh = *w.mesh;
+  const auto n = static_cast<uint32_t>(mesh.positions.size());
+  const bool flat = options.shading == Shading::Flat;
+  const float g = guard;
+  for (uint32_t t = chunk.first; t < chunk.first + chunk.count; ++t) {
+    const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
+    if (idx[0] >= n || idx[1] >= n || idx[2] >= n) {
+      ++chunk.culled;
+      continue;
+    }
+    const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
+                                           w.vertexBase + idx[2]};
+    const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
+    if (!Finite(p[0]) || !Finite(p[1]) || !Finite(p[2])) {
+      ++chunk.culled;
+      continue;
+    }
+    // Outside one of the frustum's planes entirely: nothing to draw.
+    auto outside = [](const point4& c) {
+      return (c.x < -c.w ? 1 : 0) | (c.x > c.w ? 2 : 0) | (c.y < -c.w ? 4 : 0) |
+             (c.y > c.w ? 8 : 0) | (c.z < 0.0f ? 16 : 0) | (c.z > c.w ? 32 : 0);
+    };
+    if ((outside(p[0]) & outside(p[1]) & outside(p[2])) != 0) {
+      ++chunk.culled;
+      continue;
+    }
+    const LitColor face = flat ? FaceColor(chunk, index[0], index[1], index[2]) : LitColor{};
+    auto needsClip = [g](const point4& c) {
+      return c.z < 0.0f || c.z > c.w || std::fabs(c.x) > g * c.w || std::fabs(c.y) > g * c.w;
+    };
+    if (!needsClip(p[0]) && !needsClip(p[1]) && !needsClip(p[2])) {
+      Emit(chunk, p, index, face, options);
+    } else {
+      ClipAndEmit(chunk,
+                  {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
+                   ClipVertex{p[2], varyings[index[2]]}},
+                  face, options);
+    }
+  }
+  // The chunk's arrays no longer grow: vertex indices become pointers.
+  for (TriSetup& tri : chunk.tris)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t i = tri.vIndex[k];
+      tri.v[k] = (i & kClippedVertex) != 0 ? &chunk.clipped[i & ~kClippedVertex] : &varyings[i];
+    }
+}
+
+void Renderer::Impl::SetupStage(const RenderOptions& options) {
+  pool.Run(static_cast<int>(chunkCount),
+           [&](int task, int) { SetupChunk(chunks[size_t(task)], options); });
+}
+
+void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options) {
+  WorkerScratch& s = scratch[size_t(worker)];
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height) - 1;
+  s.depth.fill(1.0f);
+  s.id.fill(kNoTriangle);
+  uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
+  for (size_t c = 0; c < chunkCount; ++c) {
+    const Chunk& chunk = chunks[c];
+    for (const uint32_t local : chunk.bins[size_t(tile)]) {
+      const TriSetup& t = chunk.tris[local];
+      const uint32_t id = (uint32_t(c) << 16) | local;
+      const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
+      const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
+      const int64_t sx0 = int64_t(x0) * kSubPixel + kSubPixel / 2;
+      const int64_t step0 = int64_t(t.a[0]) * kSubPixel, step1 = int64_t(t.a[1]) * kSubPixel,
+                    step2 = int64_t(t.a[2]) * kSubPixel;
+      for (int y = y0; y <= y1; ++y) {
+        const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+        int64_t e0 = t.a[0] * sx0 + t.b[0] * sy + t.c[0];
+        int64_t e1 = t.a[1] * sx0 + t.b[1] * sy + t.c[1];
+        int64_t e2 = t.a[2] * sx0 + t.b[2] * sy + t.c[2];
+        const float dy = (float(y) + 0.5f) - t.refY;
+        const float zRow = t.z0 + t.zB * dy;
+        const int row = (y - tileY0) * kTileSize - tileX0;
+        for (int x = x0; x <= x1; ++x, e0 += step0, e1 += step1, e2 += step2) {
+          if ((e0 | e1 | e2) < 0) continue;
+          if (cover != nullptr) {
+            ++cover[size_t(y) * size_t(options.width) + size_t(x)];
+            continue;
+          }
+          const float z = std::clamp(zRow + t.zA * ((float(x) + 0.5f) - t.refX), 0.0f, 1.0f);
+          float& d = s.depth[size_t(row + x)];
+          if (z <= d) {
+            d = z;
+            s.id[size_t(row + x)] = id;
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class Shader>
+void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& options, Image& out,
+                               ImageF* depth) {
+  const Shader shader;
+  WorkerScratch& s = scratch[size_t(worker)];
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width);
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height);
+  const uint32_t background = Image::Pack(options.background);
+  uint32_t lastId = kNoTriangle;
+  detail::Fragment f{};
+  size_t shaded = 0;
+  for (int y = tileY0; y < tileY1; ++y) {
+    uint32_t* dst = out.pixels.data() + size_t(y) * size_t(options.width);
+    const size_t row = size_t(y - tileY0) * kTileSize - size_t(tileX0);
+    if (depth != nullptr)
+      std::copy(
+          s.depth.begin() + ptrdiff_t(row + size_t(tileX0)),
+          s.depth.begin() + ptrdiff_t(row + size_t(tileX1)),
+          depth->data.begin() + ptrdiff_t(size_t(y) * size_t(options.width) + size_t(tileX0)));
+    for (int x = tileX0; x < tileX1; ++x) {
+      const uint32_t id = s.id[row + size_t(x)];
+      if (id == kNoTriangle) {
+        dst[x] = background;
+        continue;
+      }
+      if (id != lastId) {
+        lastId = id;
+        const TriSetup& t = chunks[id >> 16].tris[id & 0xFFFFu];
+        f.tri = &t;
+        f.material = &materials[size_t(t.material)];
+        f.dLdx[1] = t.bA[0];
+        f.dLdx[2] = t.bA[1];
+        f.dLdx[0] = -(t.bA[0] + t.bA[1]);
+        f.dLdy[1] = t.bB[0];
+        f.dLdy[2] = t.bB[1];
+        f.dLdy[0] = -(t.bB[0] + t.bB[1]);
+        f.dWdx = f.dLdx[0] * t.invW[0] + f.dLdx[1] * t.invW[1] + f.dLdx[2] * t.invW[2];
+        f.dWdy = f.dLdy[0] * t.invW[0] + f.dLdy[1] * t.invW[1] + f.dLdy[2] * t.invW[2];
+      }
+      const TriSetup& t = *f.tri;
+      const float dx = (float(x) + 0.5f) - t.refX, dy = (float(y) + 0.5f) - t.refY;
+      const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
+      const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+      f.W = q0 + q1 + q2;
+      const float inv = 1.0f / f.W;
+      f.b[0] = q0 * inv;
+      f.b[1] = q1 * inv;
+      f.b[2] = q2 * inv;
+      dst[x] = detail::PackPixel(shader.Shade(f, env));
+      ++shaded;
+    }
+  }
+  tilePixels[size_t(tile)] = shaded;
+}
+
+Renderer::Renderer(const RenderOptions& options) : options_(options) {
+  GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
+               options.height <= kMaxSide);
+  int threads = options.threads;
+  if (threads <= 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  impl_ = std::make_unique<Impl>(threads);
+}
+
+Renderer::~Renderer() = default;
+
+int Renderer::ThreadCount() const { return impl_->pool.Size(); }
+
+void Renderer::Render(const Scene& scene, const View& view, Image& out, ImageF* depth,
+                      RenderStats* stats) {
+  Render(scene, view, scene.lights, scene.ambient, out, depth, stats);
+}
+
+void Renderer::Render(const Scene& scene, const View& view, std::span<const Light> lights,
+                      const color4& ambient, Image& out, ImageF* depth, RenderStats* stats) {
+  Impl& im = *impl_;
+  const RenderOptions& o = options_;
+  if (out.width != o.width || out.height != o.height) out = Image(o.width, o.height);
+  if (depth != nullptr &&
+      (depth->width != o.width || depth->height != o.height || depth->channels != 1))
+    *depth = ImageF(o.width, o.height, 1, 1.0f);
+  im.coverage = nullptr;
+  im.Prepare(scene, view, lights, ambient, o);
+  im.VertexStage(o);
+  im.SetupStage(o);
+  const int tiles = im.tilesX * im.tilesY;
+  auto run = [&](auto shader) {
+    using S = decltype(shader);
+    im.pool.Run(tiles, [&](int tile, int worker) {
+      im.RasterTile(tile, worker, o);
+      im.ShadeTile<S>(tile, worker, o, out, depth);
+    });
+  };
+  switch (o.shading) {
+    case Shading::Flat:
+      run(detail::FlatShader{});
+      break;
+    case Shading::Gouraud:
+      run(detail::GouraudShader{});
+      break;
+    case Shading::Phong:
+      run(detail::PhongShader{});
+      break;
+    case Shading::Depth:
+      run(detail::DepthShader{});
+      break;
+    case Shading::Normals:
+      run(detail::NormalsShader{});
+      break;
+  }
+  if (stats != nullptr) {
+    *stats = RenderStats{};
+    for (const auto& w : im.instances) stats->trianglesIn += w.mesh->indices.size() / 3;
+    for (size_t c = 0; c < im.chunkCount; ++c) {
+      stats->trianglesClipped += im.chunks[c].clippedTriangles;
+      stats->trianglesCulled += im.chunks[c].culled;
+      stats->trianglesDrawn += im.chunks[c].tris.size();
+    }
+    for (const size_t p : im.tilePixels) stats->pixelsShaded += p;
+  }
+}
+
+std::vector<uint16_t> Renderer::Coverage(const Scene& scene, const View& view) {
+  Impl& im = *impl_;
+  std::vector<uint16_t> counts(size_t(options_.width) * size_t(options_.height), 0);
+  im.Prepare(scene, view, scene.lights, scene.ambient, options_);
+  im.VertexStage(options_);
+  im.SetupStage(options_);
+  im.coverage = &counts;
+  im.pool.Run(im.tilesX * im.tilesY,
+              [&](int tile, int worker) { im.RasterTile(tile, worker, options_); });
+  im.coverage = nullptr;
+  return counts;
+}
+
+}  // namespace gimbal

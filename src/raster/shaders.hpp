@@ -1,0 +1,129 @@
+// The shading models as small strategy types. The tile stage finds, for every covered pixel, its
+// triangle and perspective-correct barycentrics (a Fragment) and asks the shader for a colour;
+// the shader alone decides what is lit where:
+//   FlatShader     the triangle's colour, lit once in the triangle stage (face normal, centroid);
+//   GouraudShader  the vertex colours lit in the vertex stage, interpolated;
+//   PhongShader    normal and position interpolated, lit here;
+//   DepthShader, NormalsShader  debugging views.
+// Textures modulate the lit diffuse colour, then the specular is added (D3D's default stage).
+// Lightmapped materials (Quake III levels) show texture * lightmap: their light is baked.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "frame.hpp"
+#include "gimbal/raster/lighting.hpp"
+#include "texture_sampler.hpp"
+
+namespace gimbal::detail {
+
+struct ShadeEnv {
+  const LightRig* rig = nullptr;
+  const FrameMaterial* materials = nullptr;  // indexed by TriSetup::material
+  bool textures = true;
+  float zNear = 0.1f, zFar = 1000.0f;
+};
+
+// Image::Pack, inline for the tile loop: saturate, scale to 0..255, round.
+inline uint32_t PackPixel(const color4& c) {
+  auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
+  return byte(c.r) | (byte(c.g) << 8) | (byte(c.b) << 16) | (byte(c.a) << 24);
+}
+
+// One covered pixel of one triangle.
+struct Fragment {
+  const TriSetup* tri;
+  const FrameMaterial* material;
+  float b[3];              // perspective-correct barycentrics (sum 1)
+  float W;                 // sum of the screen-space barycentrics times 1/w
+  float dWdx, dWdy;        // its screen gradients
+  float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
+
+  template <class T>
+  T Mix(T Varying::*field) const {
+    return tri->v[0]->*field * b[0] + tri->v[1]->*field * b[1] + tri->v[2]->*field * b[2];
+  }
+  uv2 MixUv(uv2 Varying::*field) const {
+    const uv2 &p = tri->v[0]->*field, &q = tri->v[1]->*field, &r = tri->v[2]->*field;
+    return {p.u * b[0] + q.u * b[1] + r.u * b[2], p.v * b[0] + q.v * b[1] + r.v * b[2]};
+  }
+  // A texture lookup with the uv footprint derived analytically from the triangle's planes:
+  // d(u)/dx = (d(u/w)/dx - u * d(1/w)/dx) / (1/w).
+  color4 Sample(const Texture& tex, uv2 Varying::*field) const {
+    const uv2 uv = MixUv(field);
+    float ux = 0, uy = 0, vx = 0, vy = 0;
+    for (int i = 0; i < 3; ++i) {
+      const uv2& t = tri->v[i]->*field;
+      const float qx = dLdx[i] * tri->invW[i], qy = dLdy[i] * tri->invW[i];
+      ux += qx * t.u;
+      uy += qy * t.u;
+      vx += qx * t.v;
+      vy += qy * t.v;
+    }
+    const float inv = 1.0f / W;
+    return SampleTexture(tex, uv.u, uv.v, (ux - uv.u * dWdx) * inv, (vx - uv.v * dWdx) * inv,
+                         (uy - uv.u * dWdy) * inv, (vy - uv.v * dWdy) * inv);
+  }
+};
+
+// The colour of a lit fragment after texturing.
+__attribute__((always_inline)) inline color4 Surface(const Fragment& f, const ShadeEnv& env,
+                                                     const LitColor& lit) {
+  const FrameMaterial& m = *f.material;
+  if (m.lightmap != nullptr && env.textures) {
+    color4 c = m.texture != nullptr ? f.Sample(*m.texture, &Varying::uv0) : color4::White;
+    const color4 l = f.Sample(*m.lightmap, &Varying::uv1);
+    return color4(c.r * l.r + m.colors.emissive.r, c.g * l.g + m.colors.emissive.g,
+                  c.b * l.b + m.colors.emissive.b, c.a)
+        .Saturated();
+  }
+  if (m.texture != nullptr && env.textures)
+    return Combine(lit, f.Sample(*m.texture, &Varying::uv0));
+  return Combine(lit, color4::White);
+}
+
+struct FlatShader {
+  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
+    return Surface(f, env, f.tri->flat);
+  }
+};
+
+struct GouraudShader {
+  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
+    LitColor lit;
+    lit.diffuse = f.Mix(&Varying::diffuse);
+    lit.specular = f.Mix(&Varying::specular);
+    return Surface(f, env, lit);
+  }
+};
+
+struct PhongShader {
+  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
+    const FrameMaterial& m = *f.material;
+    if (m.lightmap != nullptr && env.textures) return Surface(f, env, LitColor{});
+    SurfaceColors colors = m.colors;
+    if (m.vertexDiffuse) colors.diffuse = f.Mix(&Varying::diffuse);
+    const LitColor lit = LightPoint(*env.rig, colors, f.Mix(&Varying::position),
+                                    f.Mix(&Varying::normal).Normalized());
+    return Surface(f, env, lit);
+  }
+};
+
+struct DepthShader {
+  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
+    const float z = f.Mix(&Varying::position).z;
+    const float t = std::log(std::max(z, env.zNear) / env.zNear) / std::log(env.zFar / env.zNear);
+    const float g = std::clamp(1.0f - t, 0.0f, 1.0f);
+    return {g, g, g, 1.0f};
+  }
+};
+
+struct NormalsShader {
+  color4 Shade(const Fragment& f, const ShadeEnv&) const {
+    const point3 n = f.Mix(&Varying::normal).Normalized();
+    return color4(0.5f + 0.5f * n.x, 0.5f + 0.5f * n.y, 0.5f + 0.5f * n.z, 1.0f).Saturated();
+  }
+};
+
+}  // namespace gimbal::detail

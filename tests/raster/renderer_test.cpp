@@ -1,0 +1,512 @@
+// The rasterizer: hand-computed pixels for every light type and material term through the whole
+// pipeline, the fill rule, clipping, culling, depth, perspective-correct texturing, orientation
+// and thread-count independence.
+#include "gimbal/raster/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "gimbal/scene/builtin.hpp"
+#include "gimbal/scene/primitives.hpp"
+
+namespace gimbal {
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+constexpr int kW = 160, kH = 120;
+constexpr float kFovX = kPi / 2.0f;  // 90 degrees: xScale = 1
+
+Camera FrontCamera() {
+  Camera c;
+  c.eye = point3(0, 0, 0);
+  c.target = point3(0, 0, 1);
+  c.fovX = kFovX;
+  c.zNear = 0.5f;
+  c.zFar = 100.0f;
+  return c;
+}
+
+// A w x h quad in the plane z = `distance`, facing the camera at the origin (normal -z).
+Scene QuadScene(float w, float h, float distance, const Material& m) {
+  Scene s;
+  s.meshes.push_back(Plane(w, h, 4, 4, 0));
+  s.materials.push_back(m);
+  s.instances.push_back(
+      {0, matrix4::XRot(-kPi / 2.0f) * matrix4::Translation(point3(0, 0, distance))});
+  s.ambient = color4(0, 0, 0, 1);
+  return s;
+}
+
+RenderOptions Options(Shading shading, int threads = 2) {
+  RenderOptions o;
+  o.width = kW;
+  o.height = kH;
+  o.shading = shading;
+  o.threads = threads;
+  return o;
+}
+
+// The view-space point a pixel centre sees on the plane z = distance (the front camera).
+point3 PixelOnPlane(int px, int py, float distance) {
+  const double xScale = 1.0 / std::tan(0.5 * double(kFovX));
+  const double yScale = xScale * double(kW) / double(kH);
+  const double xn = (px + 0.5) / kW * 2.0 - 1.0, yn = 1.0 - (py + 0.5) / kH * 2.0;
+  return {float(xn / xScale * distance), float(yn / yScale * distance), distance};
+}
+
+int Channel(uint32_t p, int c) { return int((p >> (8 * c)) & 0xFFu); }
+
+void ExpectPixel(uint32_t p, double r, double g, double b, int tolerance = 1) {
+  EXPECT_NEAR(Channel(p, 0), std::round(std::clamp(r, 0.0, 1.0) * 255.0), tolerance);
+  EXPECT_NEAR(Channel(p, 1), std::round(std::clamp(g, 0.0, 1.0) * 255.0), tolerance);
+  EXPECT_NEAR(Channel(p, 2), std::round(std::clamp(b, 0.0, 1.0) * 255.0), tolerance);
+}
+
+TEST(Renderer, DirectionalLightAmbientEmissiveByHandInEveryShadingModel) {
+  Material m;
+  m.diffuse = color4(0.6f, 0.4f, 0.2f, 1);
+  m.ambient = color4(1.0f, 0.5f, 1.0f, 1);
+  m.emissive = color4(0.05f, 0.0f, 0.1f, 1);
+  Scene s = QuadScene(20, 20, 5, m);
+  s.ambient = color4(0.1f, 0.2f, 0.3f, 1);
+  Light l;
+  l.direction = point3(0, 0, 1);  // travelling away from the camera onto the quad: N . L = 1
+  l.diffuse = color4(0.5f, 1.0f, 1.0f, 1);
+  s.lights.push_back(l);
+  const double r = 0.05 + 1.0 * 0.1 + 0.6 * 0.5, g = 0.0 + 0.5 * 0.2 + 0.4 * 1.0,
+               b = 0.1 + 1.0 * 0.3 + 0.2 * 1.0;
+  for (Shading sh : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+    Renderer renderer(Options(sh));
+    Image img;
+    renderer.Render(s, MakeView(FrontCamera(), kW, kH), img);
+    for (const auto& [x, y] :
+         {std::pair{kW / 2, kH / 2}, std::pair{3, 4}, std::pair{kW - 2, kH - 1}})
+      ExpectPixel(img.At(x, y), r, g, b);
+  }
+}
+
+// D3D's formula for a point on the quad (normal -z, eye at the origin), in double precision.
+struct HandLight {
+  double r = 0, g = 0, b = 0;
+};
+HandLight PointOrSpotByHand(const Light& l, const point3& p, const Material& m) {
+  const double dx = l.position.x - p.x, dy = l.position.y - p.y, dz = l.position.z - p.z;
+  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double Lx = dx / d, Ly = dy / d, Lz = dz / d;
+  double scale = 1.0 / (l.attenuation0 + l.attenuation1 * d + l.attenuation2 * d * d);
+  if (l.type == LightType::Spot) {
+    const double al = std::sqrt(double(l.direction * l.direction));
+    const double rho = -(l.direction.x * Lx + l.direction.y * Ly + l.direction.z * Lz) / al;
+    const double ct = std::cos(l.theta / 2.0), cp = std::cos(l.phi / 2.0);
+    if (rho <= cp)
+      scale = 0;
+    else if (rho <= ct)
+      scale *= std::pow((rho - cp) / (ct - cp), double(l.falloff));
+  }
+  const double nDotL = -Lz;
+  HandLight h;
+  if (nDotL > 0) {
+    h.r = m.diffuse.r * l.diffuse.r * nDotL * scale;
+    h.g = m.diffuse.g * l.diffuse.g * nDotL * scale;
+    h.b = m.diffuse.b * l.diffuse.b * nDotL * scale;
+    // Specular, local viewer: H = normalize(normalize(-p) + L).
+    const double pl = std::sqrt(double(p * p));
+    double hx = -p.x / pl + Lx, hy = -p.y / pl + Ly, hz = -p.z / pl + Lz;
+    const double hl = std::sqrt(hx * hx + hy * hy + hz * hz);
+    const double nDotH = -hz / hl;
+    if (nDotH > 0 && m.power > 0) {
+      const double sp = std::pow(nDotH, double(m.power)) * scale;
+      h.r += m.specular.r * l.specular.r * sp;
+      h.g += m.specular.g * l.specular.g * sp;
+      h.b += m.specular.b * l.specular.b * sp;
+    }
+  }
+  return h;
+}
+
+TEST(Renderer, PointAndSpotLightsWithSpecularByHandPerPixel) {
+  Material m;
+  m.diffuse = color4(0.7f, 0.7f, 0.7f, 1);
+  m.ambient = color4(0, 0, 0, 1);
+  m.specular = color4(0.5f, 0.5f, 0.5f, 1);
+  m.power = 12.0f;
+  Scene s = QuadScene(20, 20, 6, m);
+  Light point;
+  point.type = LightType::Point;
+  point.position = point3(1.0f, 0.5f, 3.0f);
+  point.diffuse = color4(1, 0.8f, 0.6f, 1);
+  point.specular = color4(1, 1, 1, 1);
+  point.attenuation0 = 0.2f;
+  point.attenuation1 = 0.1f;
+  point.attenuation2 = 0.05f;
+  Light spot;
+  spot.type = LightType::Spot;
+  spot.position = point3(-2.0f, 0.0f, 2.0f);
+  spot.direction = point3(0.3f, -0.2f, 1.0f);
+  spot.diffuse = color4(0.6f, 0.6f, 1.0f, 1);
+  spot.specular = color4(0, 0, 0, 1);
+  spot.theta = 0.5f;
+  spot.phi = 1.1f;
+  spot.falloff = 1.5f;
+  for (const Light& l : {point, spot}) {
+    s.lights = {l};
+    Renderer renderer(Options(Shading::Phong));
+    Image img;
+    renderer.Render(s, MakeView(FrontCamera(), kW, kH), img);
+    int checked = 0;
+    for (int y = 2; y < kH; y += 9)
+      for (int x = 3; x < kW; x += 11) {
+        const HandLight h = PointOrSpotByHand(l, PixelOnPlane(x, y, 6), m);
+        SCOPED_TRACE(testing::Message() << "pixel " << x << "," << y);
+        ExpectPixel(img.At(x, y), h.r, h.g, h.b, 2);
+        ++checked;
+      }
+    EXPECT_GT(checked, 100);
+  }
+}
+
+TEST(Renderer, GouraudInterpolatesVertexColoursAndPhongLightsPixels) {
+  // A point light close to a coarse quad: per-pixel lighting peaks under the light, per-vertex
+  // lighting cannot (the vertices are far from it), so the two differ there.
+  Material m;
+  m.ambient = color4(0, 0, 0, 1);
+  Scene s;
+  s.meshes.push_back(Plane(20, 20, 1, 1, 0));
+  s.materials.push_back(m);
+  s.instances.push_back({0, matrix4::XRot(-kPi / 2.0f) * matrix4::Translation(point3(0, 0, 6))});
+  s.ambient = color4(0, 0, 0, 1);
+  Light l;
+  l.type = LightType::Point;
+  l.position = point3(0, 0, 5);
+  l.attenuation0 = 0.0f;
+  l.attenuation2 = 1.0f;
+  s.lights.push_back(l);
+  Image gouraud, phong;
+  Renderer(Options(Shading::Gouraud)).Render(s, MakeView(FrontCamera(), kW, kH), gouraud);
+  Renderer(Options(Shading::Phong)).Render(s, MakeView(FrontCamera(), kW, kH), phong);
+  const uint32_t c = phong.At(kW / 2, kH / 2);
+  EXPECT_GE(Channel(c, 0), 200);  // 0.8 * 1 / 1^2 = 0.8 under the light
+  EXPECT_LE(Channel(gouraud.At(kW / 2, kH / 2), 0), 5);
+}
+
+TEST(Renderer, FillRuleCoversEveryPixelOnceAcrossSharedEdges) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.37f, 0.37f);
+  // A fan of thin triangles around a shared centre with vertices at sub-pixel positions, and a
+  // finely divided grid: inside, every pixel is covered exactly once.
+  for (int round = 0; round < 8; ++round) {
+    Mesh fan;
+    const int spokes = 24 + round * 9;
+    const point3 centre(jitter(rng), jitter(rng), 5.0f);
+    fan.positions.push_back(centre);
+    for (int i = 0; i < spokes; ++i) {
+      const float a = 2.0f * kPi * float(i) / float(spokes) + jitter(rng) * 0.1f;
+      fan.positions.push_back(point3(3.1f * std::cos(a), 2.2f * std::sin(a), 5.0f));
+    }
+    for (int i = 0; i < spokes; ++i)  // drawn with culling off: the winding does not matter
+      fan.indices.insert(fan.indices.end(), {0u, uint32_t(1 + (i + 1) % spokes), uint32_t(1 + i)});
+    Scene s;
+    s.meshes.push_back(std::move(fan));
+    s.meshes.push_back(Plane(6.3f, 4.7f, 13 + round, 11 + round, 0));
+    s.instances.push_back({0, matrix4::Identity});
+    for (int pass = 0; pass < 2; ++pass) {
+      Scene one;
+      one.meshes.push_back(s.meshes[size_t(pass)]);
+      one.instances.push_back(
+          {0, pass == 0 ? matrix4::Identity
+                        : matrix4::XRot(-kPi / 2.0f) * matrix4::ZRot(jitter(rng)) *
+                              matrix4::Translation(point3(jitter(rng), jitter(rng), 5.0f))});
+      RenderOptions o = Options(Shading::Gouraud);
+      o.cull = CullMode::None;
+      Renderer renderer(o);
+      const std::vector<uint16_t> cover = renderer.Coverage(one, MakeView(FrontCamera(), kW, kH));
+      size_t ones = 0;
+      for (const uint16_t c : cover) {
+        ASSERT_LE(c, 1) << "a pixel drawn twice (round " << round << ", pass " << pass << ")";
+        ones += c;
+      }
+      EXPECT_GT(ones, size_t(kW * kH / 4));
+      // Inside the shape (away from its outline) nothing is missing: the centre region.
+      for (int y = kH / 2 - 10; y < kH / 2 + 10; ++y)
+        for (int x = kW / 2 - 10; x < kW / 2 + 10; ++x)
+          ASSERT_EQ(cover[size_t(y) * kW + size_t(x)], 1) << "a crack at " << x << "," << y;
+    }
+  }
+}
+
+TEST(Renderer, FillRuleOnEdgesThroughPixelCentres) {
+  // A grid whose vertices sit exactly on pixel centres, split by diagonals: its horizontal,
+  // vertical and diagonal edges all pass through pixel centres, where only the top-left rule
+  // decides who draws. Each pixel of the grid's interior is drawn exactly once.
+  const float d = 5.0f;
+  const double yScale = double(kW) / double(kH);
+  auto at = [&](double sx, double sy) {
+    return point3(float((sx / (kW / 2.0) - 1.0) * d), float((1.0 - sy / (kH / 2.0)) * d / yScale),
+                  d);
+  };
+  const int n = 10, cell = 6;
+  const double x0 = 30.5, y0 = 20.5;
+  for (int flip = 0; flip < 2; ++flip) {
+    Mesh grid;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) grid.positions.push_back(at(x0 + i * cell, y0 + j * cell));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), e = c + 1;
+        if ((i + j + flip) % 2 == 0) {
+          grid.indices.insert(grid.indices.end(), {a, b, e, a, e, c});
+        } else {
+          grid.indices.insert(grid.indices.end(), {a, b, c, b, e, c});
+        }
+      }
+    Scene s;
+    s.meshes.push_back(grid);
+    s.instances.push_back({0, matrix4::Identity});
+    RenderOptions o = Options(Shading::Gouraud);
+    o.cull = CullMode::None;
+    const auto cover = Renderer(o).Coverage(s, MakeView(FrontCamera(), kW, kH));
+    // Covered: centres x in [x0, x0 + n * cell), y likewise (left and top edges in, right and
+    // bottom out).
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        const bool inside =
+            x + 0.5 >= x0 && x + 0.5 < x0 + n * cell && y + 0.5 >= y0 && y + 0.5 < y0 + n * cell;
+        ASSERT_EQ(cover[size_t(y) * kW + size_t(x)], inside ? 1 : 0) << x << "," << y;
+      }
+  }
+}
+
+TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
+  Scene s;
+  s.meshes.push_back(Sphere(1.0f, 37, 23, 0));
+  s.meshes.push_back(Torus(1.0f, 0.4f, 41, 17, 0));
+  for (int mesh = 0; mesh < 2; ++mesh) {
+    Scene one;
+    one.meshes.push_back(s.meshes[size_t(mesh)]);
+    one.instances.push_back(
+        {0, matrix4::XRot(0.7f) * matrix4::Translation(point3(0.1f, -0.05f, 3.3f))});
+    RenderOptions front = Options(Shading::Gouraud);
+    RenderOptions both = front;
+    both.cull = CullMode::None;
+    const View v = MakeView(FrontCamera(), kW, kH);
+    const auto a = Renderer(front).Coverage(one, v);
+    const auto b = Renderer(both).Coverage(one, v);
+    size_t covered = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (mesh == 0) {  // convex: one front face and one back face per pixel
+        ASSERT_LE(a[i], 1);
+        ASSERT_EQ(b[i], 2 * a[i]);
+      } else {  // the torus: an even count everywhere, front faces half of it
+        ASSERT_EQ(b[i] % 2, 0);
+        ASSERT_EQ(b[i], 2 * a[i]);
+      }
+      covered += a[i] > 0;
+    }
+    EXPECT_GT(covered, 1000u);
+  }
+}
+
+TEST(Renderer, CameraInsideABoxSeesWallsEverywhere) {
+  Scene s;
+  s.meshes.push_back(Box(point3(5, 5, 5), 0));
+  s.instances.push_back({0, matrix4::Identity});
+  Light l;
+  l.type = LightType::Point;
+  s.lights.push_back(l);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int i = 0; i < 12; ++i) {
+    Camera c = FrontCamera();
+    c.eye = point3(u(rng) * 4.0f, u(rng) * 4.0f, u(rng) * 4.0f);
+    c.target = c.eye + point3(u(rng), u(rng), u(rng));
+    c.zNear = 0.05f;
+    RenderOptions o = Options(Shading::Gouraud);
+    o.cull = CullMode::CW;  // seen from inside, the outward faces are counter-clockwise
+    o.background = color4(1, 0, 1, 1);
+    Image img;
+    Renderer(o).Render(s, MakeView(c, kW, kH), img);
+    const uint32_t magenta = Image::Pack(o.background);
+    for (const uint32_t p : img.pixels) ASSERT_NE(p, magenta) << "a leak, camera " << i;
+  }
+}
+
+TEST(Renderer, FloorCrossingTheNearPlaneIsClippedNotLost) {
+  // A floor from behind the camera to far ahead: every row below the horizon is floor, every row
+  // above it is background, and the near-plane clipping leaves no holes.
+  Scene s;
+  s.meshes.push_back(Plane(400, 400, 2, 2, 0));
+  s.instances.push_back({0, matrix4::Translation(point3(0, -1, 0))});
+  Light l;
+  l.direction = point3(0, -1, 0);
+  s.lights.push_back(l);
+  RenderOptions o = Options(Shading::Gouraud);
+  o.background = color4(1, 0, 1, 1);
+  Image img;
+  RenderStats stats;
+  Renderer renderer(o);
+  renderer.Render(s, MakeView(FrontCamera(), kW, kH), img, nullptr, &stats);
+  EXPECT_GT(stats.trianglesClipped, 0u);
+  const uint32_t magenta = Image::Pack(o.background);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      if (y < kH / 2) {
+        ASSERT_EQ(img.At(x, y), magenta) << x << "," << y;
+      }
+      if (y > kH / 2 + 1) {
+        ASSERT_NE(img.At(x, y), magenta) << x << "," << y;
+      }
+    }
+}
+
+TEST(Renderer, CullModesFollowScreenWinding) {
+  Mesh tri;
+  tri.positions = {point3(-1, -1, 4), point3(0, 1, 4), point3(1, -1, 4)};  // clockwise on screen
+  tri.indices = {0, 1, 2};
+  Scene s;
+  s.meshes.push_back(tri);
+  s.instances.push_back({0, matrix4::Identity});
+  const View v = MakeView(FrontCamera(), kW, kH);
+  auto drawn = [&](CullMode mode, bool reversed) {
+    Scene t = s;
+    if (reversed) std::swap(t.meshes[0].indices[1], t.meshes[0].indices[2]);
+    RenderOptions o = Options(Shading::Gouraud);
+    o.cull = mode;
+    const auto cover = Renderer(o).Coverage(t, v);
+    return cover[size_t(kH / 2) * kW + kW / 2] == 1;
+  };
+  EXPECT_TRUE(drawn(CullMode::CCW, false));
+  EXPECT_FALSE(drawn(CullMode::CW, false));
+  EXPECT_TRUE(drawn(CullMode::None, false));
+  EXPECT_FALSE(drawn(CullMode::CCW, true));
+  EXPECT_TRUE(drawn(CullMode::CW, true));
+  EXPECT_TRUE(drawn(CullMode::None, true));
+}
+
+TEST(Renderer, DepthTestKeepsTheNearestWhateverTheOrderAndWritesD3DDepth) {
+  Material red, green;
+  red.emissive = color4(1, 0, 0, 1);
+  green.emissive = color4(0, 1, 0, 1);
+  for (int order = 0; order < 2; ++order) {
+    Scene s;
+    s.meshes.push_back(Plane(4, 4, 1, 1, 0));
+    s.meshes.push_back(Plane(4, 4, 1, 1, 1));
+    s.materials = {red, green};
+    const matrix4 face = matrix4::XRot(-kPi / 2.0f);
+    const Instance nearQuad{0, face * matrix4::Translation(point3(0, 0, 3))};
+    const Instance farQuad{1, face * matrix4::Translation(point3(0, 0, 7))};
+    s.instances = order == 0 ? std::vector<Instance>{nearQuad, farQuad}
+                             : std::vector<Instance>{farQuad, nearQuad};
+    s.ambient = color4(0, 0, 0, 1);
+    Image img;
+    ImageF depth;
+    Renderer(Options(Shading::Gouraud)).Render(s, MakeView(FrontCamera(), kW, kH), img, &depth);
+    ExpectPixel(img.At(kW / 2, kH / 2), 1, 0, 0);
+    const double zn = 0.5, zf = 100.0, z = 3.0;
+    EXPECT_NEAR(depth.At(kW / 2, kH / 2), zf / (zf - zn) - zn * zf / ((zf - zn) * z), 1e-5);
+    EXPECT_EQ(depth.At(0, 0), 1.0f);  // nothing drawn there
+  }
+}
+
+TEST(Renderer, TexturesArePerspectiveCorrect) {
+  // A floor textured with a gradient along its depth: the red channel reads back v, which must
+  // match the ray-plane intersection (screen-linear interpolation would be off by far more).
+  Texture t;
+  t.name = "gradient";
+  t.levels.resize(1);
+  t.levels[0].width = 1;
+  t.levels[0].height = 256;
+  for (uint32_t i = 0; i < 256; ++i) t.levels[0].texels.push_back(0xFF000000u | i);
+  t.wrapU = t.wrapV = WrapMode::Clamp;
+  t.BuildMips();
+  Material m;
+  m.diffuse = color4(0, 0, 0, 1);
+  m.ambient = color4(1, 1, 1, 1);
+  m.diffuseTexture = 0;
+  Scene s;
+  s.textures.push_back(t);
+  s.materials.push_back(m);
+  const float depthOfFloor = 40.0f;
+  s.meshes.push_back(Plane(40, depthOfFloor, 1, 1, 0));
+  s.instances.push_back({0, matrix4::Translation(point3(0, -1, depthOfFloor / 2 + 1))});
+  s.ambient = color4(1, 1, 1, 1);
+  for (Shading sh : {Shading::Gouraud, Shading::Phong, Shading::Flat}) {
+    Image img;
+    Renderer(Options(sh)).Render(s, MakeView(FrontCamera(), kW, kH), img);
+    int checked = 0;
+    for (int y = kH / 2 + 1; y < kH; ++y) {
+      // The pixel's ray meets y = -1 at view depth z; v runs from the far edge (z = 41) to the
+      // near one (z = 1).
+      const point3 p = PixelOnPlane(kW / 2, y, 1.0f);
+      const double z = -1.0 / p.y;
+      const double v = 1.0 - (z - 1.0) / depthOfFloor;
+      if (v < 0.03 || v > 0.97) continue;
+      const double expected = v * 256.0 - 0.5;
+      EXPECT_NEAR(Channel(img.At(kW / 2, y), 0), expected, 2.5) << "row " << y;
+      ++checked;
+    }
+    EXPECT_GT(checked, 25);
+  }
+}
+
+TEST(Renderer, ImageOrientationMatchesTheWorld) {
+  Material white;
+  white.emissive = color4(1, 1, 1, 1);
+  Scene s;
+  s.meshes.push_back(Sphere(0.5f, 16, 8, 0));
+  s.materials.push_back(white);
+  s.instances.push_back({0, matrix4::Translation(point3(2.5f, 1.5f, 6))});  // right, up
+  Image img;
+  Renderer(Options(Shading::Gouraud)).Render(s, MakeView(FrontCamera(), kW, kH), img);
+  size_t upperRight = 0, elsewhere = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (Channel(img.At(x, y), 0) > 128) (x >= kW / 2 && y < kH / 2 ? upperRight : elsewhere)++;
+  EXPECT_GT(upperRight, 50u);
+  EXPECT_EQ(elsewhere, 0u);
+}
+
+TEST(Renderer, SameImageForAnyThreadCount) {
+  const Scene s = MakeBuiltinScene("showcase");
+  for (Shading sh :
+       {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
+    RenderOptions o = Options(sh, 1);
+    o.width = 333;  // not a multiple of the tile size
+    o.height = 197;
+    const View v = MakeView(s.cameras.front(), o.width, o.height);
+    Image one, other;
+    Renderer(o).Render(s, v, one);
+    for (int threads : {2, 3}) {
+      o.threads = threads;
+      Renderer r(o);
+      r.Render(s, v, other);
+      ASSERT_EQ(one.pixels, other.pixels) << int(sh) << " with " << threads << " threads";
+      r.Render(s, v, other);  // and the second frame of a renderer equals its first
+      ASSERT_EQ(one.pixels, other.pixels);
+    }
+  }
+}
+
+TEST(Renderer, BadGeometryIsSkippedNotDrawnOrCrashed) {
+  Mesh m;
+  m.positions = {point3(-1, -1, 4), point3(0, 1, 4), point3(1, -1, 4), point3(NAN, 0, 4),
+                 point3(INFINITY, 1, 4)};
+  m.indices = {0, 1, 2, 0, 3, 2, 4, 1, 2, 0, 1, 99};  // NaN, infinity, out of range
+  Scene s;
+  s.meshes.push_back(m);
+  s.instances.push_back({0, matrix4::Identity});
+  s.instances.push_back({5, matrix4::Identity});  // no such mesh
+  RenderStats stats;
+  Image img;
+  Renderer(Options(Shading::Phong))
+      .Render(s, MakeView(FrontCamera(), kW, kH), img, nullptr, &stats);
+  EXPECT_EQ(stats.trianglesDrawn, 1u);
+  EXPECT_EQ(stats.trianglesCulled, 3u);
+}
+
+}  // namespace
+}  // namespace gimbal
