@@ -86,7 +86,12 @@ Camera FramingCamera(const Scene& scene, float fovX, int width, int height) {
 }
 
 struct Renderer::Impl {
-  explicit Impl(int threads) : pool(threads), scratch(static_cast<size_t>(threads)) {}
+  explicit Impl(int threads) : pool(threads), scratch(static_cast<size_t>(threads)) {
+    for (WorkerScratch& w : scratch) {
+      w.a.resize(kVertexChunk);
+      w.b.resize(kVertexChunk);
+    }
+  }
 
   struct InstanceWork {
     const Mesh* mesh = nullptr;
@@ -266,8 +271,6 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
     TransformPoints(positions, std::span<point4>(clip.data() + w.vertexBase + t.begin, n),
                     w.toClip);
     WorkerScratch& s = scratch[size_t(worker)];
-    s.a.resize(kVertexChunk);
-    s.b.resize(kVertexChunk);
     TransformPoints(positions, std::span<point3>(s.a.data(), n), w.toView);
     const bool hasNormals = mesh.normals.size() == mesh.positions.size();
     if (hasNormals)
