@@ -22,8 +22,10 @@ build: bootstrap
 	@cmake --preset release >/dev/null
 	@$(CMAKE_BUILD) release -j $(JOBS)
 
+# The showcase flat, Gouraud and Phong side by side, lit by a directional, a point and a spot light.
 run: build
-	./build/release/apps/gimbal pipeline
+	./build/release/apps/gimbal render builtin:showcase --out showcase.png --size 640x480 \
+	  --shading flat,gouraud,phong
 
 test: build data
 	ctest --preset release -j $(JOBS)
@@ -46,6 +48,7 @@ fuzz: build data
 bench: build data
 	./build/release/bench/gimbal_bench_math
 	./build/release/bench/gimbal_bench_load
+	./build/release/bench/gimbal_bench_raster
 
 format:
 	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i

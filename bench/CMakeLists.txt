@@ -23,3 +23,12 @@ if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.math_smoke COMMAND gimbal_bench_math --smoke)
   add_test(NAME bench.load_smoke COMMAND gimbal_bench_load --smoke)
 endif()
+
+add_executable(gimbal_bench_raster raster_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_raster PRIVATE gimbal::gimbal gimbal_osmesa_peer
+                                                  benchmark::benchmark)
+target_compile_definitions(gimbal_bench_raster PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+gimbal_warnings(gimbal_bench_raster)
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.raster_smoke COMMAND gimbal_bench_raster --smoke)
+endif()

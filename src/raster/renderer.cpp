@@ -598,26 +598,9 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
       if (id != lastId) {
         lastId = id;
         const TriSetup& t = chunks[id >> 16].tris[id & 0xFFFFu];
-        f.tri = &t;
-        f.material = &materials[size_t(t.material)];
-        f.dLdx[1] = t.bA[0];
-        f.dLdx[2] = t.bA[1];
-        f.dLdx[0] = -(t.bA[0] + t.bA[1]);
-        f.dLdy[1] = t.bB[0];
-        f.dLdy[2] = t.bB[1];
-        f.dLdy[0] = -(t.bB[0] + t.bB[1]);
-        f.dWdx = f.dLdx[0] * t.invW[0] + f.dLdx[1] * t.invW[1] + f.dLdx[2] * t.invW[2];
-        f.dWdy = f.dLdy[0] * t.invW[0] + f.dLdy[1] * t.invW[1] + f.dLdy[2] * t.invW[2];
+        f.Begin(t, materials[size_t(t.material)]);
       }
-      const TriSetup& t = *f.tri;
-      const float dx = (float(x) + 0.5f) - t.refX, dy = (float(y) + 0.5f) - t.refY;
-      const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
-      const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-      f.W = q0 + q1 + q2;
-      const float inv = 1.0f / f.W;
-      f.b[0] = q0 * inv;
-      f.b[1] = q1 * inv;
-      f.b[2] = q2 * inv;
+      f.At(x, y);
       dst[x] = detail::PackPixel(shader.Shade(f, env));
       ++shaded;
     }

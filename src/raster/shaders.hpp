@@ -39,6 +39,46 @@ struct Fragment {
   float W;                 // sum of the screen-space barycentrics times 1/w
   float dWdx, dWdy;        // its screen gradients
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
+  float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
+
+  // The per-triangle constants, when the tile loop moves to another triangle.
+  void Begin(const TriSetup& t, const FrameMaterial& m) {
+    tri = &t;
+    material = &m;
+    dLdx[1] = t.bA[0];
+    dLdx[2] = t.bA[1];
+    dLdx[0] = -(t.bA[0] + t.bA[1]);
+    dLdy[1] = t.bB[0];
+    dLdy[2] = t.bB[1];
+    dLdy[0] = -(t.bB[0] + t.bB[1]);
+    dWdx = dLdx[0] * t.invW[0] + dLdx[1] * t.invW[1] + dLdx[2] * t.invW[2];
+    dWdy = dLdy[0] * t.invW[0] + dLdy[1] * t.invW[1] + dLdy[2] * t.invW[2];
+    if (m.texture == nullptr && m.lightmap == nullptr) return;
+    for (int set = 0; set < 2; ++set) {
+      float* g = uvGrad[set];
+      g[0] = g[1] = g[2] = g[3] = 0.0f;
+      for (int i = 0; i < 3; ++i) {
+        const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
+        const float qx = dLdx[i] * t.invW[i], qy = dLdy[i] * t.invW[i];
+        g[0] += qx * uv.u;
+        g[1] += qy * uv.u;
+        g[2] += qx * uv.v;
+        g[3] += qy * uv.v;
+      }
+    }
+  }
+  // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).
+  void At(int x, int y) {
+    const TriSetup& t = *tri;
+    const float dx = (float(x) + 0.5f) - t.refX, dy = (float(y) + 0.5f) - t.refY;
+    const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
+    const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+    W = q0 + q1 + q2;
+    const float inv = 1.0f / W;
+    b[0] = q0 * inv;
+    b[1] = q1 * inv;
+    b[2] = q2 * inv;
+  }
 
   template <class T>
   T Mix(T Varying::*field) const {
@@ -50,20 +90,13 @@ struct Fragment {
   }
   // A texture lookup with the uv footprint derived analytically from the triangle's planes:
   // d(u)/dx = (d(u/w)/dx - u * d(1/w)/dx) / (1/w).
-  color4 Sample(const Texture& tex, uv2 Varying::*field) const {
-    const uv2 uv = MixUv(field);
-    float ux = 0, uy = 0, vx = 0, vy = 0;
-    for (int i = 0; i < 3; ++i) {
-      const uv2& t = tri->v[i]->*field;
-      const float qx = dLdx[i] * tri->invW[i], qy = dLdy[i] * tri->invW[i];
-      ux += qx * t.u;
-      uy += qy * t.u;
-      vx += qx * t.v;
-      vy += qy * t.v;
-    }
+  color4 Sample(const Texture& tex, int set) const {
+    const uv2 uv = MixUv(set == 0 ? &Varying::uv0 : &Varying::uv1);
+    const float* g = uvGrad[set];
     const float inv = 1.0f / W;
-    return SampleTexture(tex, uv.u, uv.v, (ux - uv.u * dWdx) * inv, (vx - uv.v * dWdx) * inv,
-                         (uy - uv.u * dWdy) * inv, (vy - uv.v * dWdy) * inv);
+    return UnpackTexel(SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv,
+                                   (g[2] - uv.v * dWdx) * inv, (g[1] - uv.u * dWdy) * inv,
+                                   (g[3] - uv.v * dWdy) * inv));
   }
 };
 
@@ -72,14 +105,13 @@ __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const Sh
                                                      const LitColor& lit) {
   const FrameMaterial& m = *f.material;
   if (m.lightmap != nullptr && env.textures) {
-    color4 c = m.texture != nullptr ? f.Sample(*m.texture, &Varying::uv0) : color4::White;
-    const color4 l = f.Sample(*m.lightmap, &Varying::uv1);
+    color4 c = m.texture != nullptr ? f.Sample(*m.texture, 0) : color4::White;
+    const color4 l = f.Sample(*m.lightmap, 1);
     return color4(c.r * l.r + m.colors.emissive.r, c.g * l.g + m.colors.emissive.g,
                   c.b * l.b + m.colors.emissive.b, c.a)
         .Saturated();
   }
-  if (m.texture != nullptr && env.textures)
-    return Combine(lit, f.Sample(*m.texture, &Varying::uv0));
+  if (m.texture != nullptr && env.textures) return Combine(lit, f.Sample(*m.texture, 0));
   return Combine(lit, color4::White);
 }
 

@@ -48,4 +48,24 @@ if [[ -n $data ]]; then
   expect 2 "" info
   expect 2 "" info "$pk3:maps/oa_dm1.bsp" --patch-level 0
 fi
+# gimbal render: usage errors, bad values, and a real render with its statistics.
+out=$(mktemp -d)
+expect 2 "" render builtin:cube
+expect 2 "" render builtin:cube --out "$out/a.png" --threads many
+expect 1 "^gimbal: error: --shading" render builtin:cube --out "$out/a.png" --shading toon
+expect 1 "^gimbal: error: --light" render builtin:cube --out "$out/a.png" --light spot:0,0,0
+expect 1 "^gimbal: error: --size" render builtin:cube --out "$out/a.png" --size 10
+expect 1 "^gimbal: error: --cull" render builtin:cube --out "$out/a.png" --cull both
+expect 1 "^gimbal: error: --near" render builtin:cube --out "$out/a.png" --near 5 --far 1
+expect 1 "^gimbal: error: builtin:nope" render builtin:nope --out "$out/a.png"
+expect 1 "^gimbal: error: .*a.png" render builtin:cube --out /nonexistent-dir/a.png
+expect 0 "" render builtin:showcase --out "$out/s.png" --size 64x48 --shading flat,phong \
+  --light dir:0,-1,1 --light point:0,2,0:1,1,1:50:1,0,0 --light spot:0,3,-3:0,-1,1:20,40 \
+  --frames 2 --threads 2 --stats "$out/s.json" --depth "$out/d.pfm"
+for want in '"triangles":' '"width": 64' '"height": 48' '"threads": 2' '"frames": 2' \
+            '"frame_ms_best":' '"frame_ms_median":'; do
+  grep -q "$want" "$out/s.json" || { echo "FAIL: render --stats lacks $want"; fail=1; }
+done
+[[ -s $out/s.png && -s $out/d.pfm ]] || { echo "FAIL: render wrote no image"; fail=1; }
+rm -rf "$out"
 exit $fail
