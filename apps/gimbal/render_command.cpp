@@ -243,6 +243,8 @@ int Run(const Options& o) {
         {"triangles_clipped", stats.trianglesClipped},
         {"triangles_culled", stats.trianglesCulled},
         {"pixels_shaded", stats.pixelsShaded},
+        {"last_frame_stage_ms",
+         {{"vertex", stats.vertexMs}, {"setup", stats.setupMs}, {"tiles", stats.tileMs}}},
         {"width", width},
         {"height", height},
         {"threads", threads},

@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <type_traits>
 
 #include "frame.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/math/batch.hpp"
+#include "shade_sse2.hpp"
 #include "shaders.hpp"
 #include "thread_pool.hpp"
 
@@ -114,6 +117,7 @@ struct Renderer::Impl {
     std::vector<point3> a, b;
     std::array<float, kTileSize * kTileSize> depth;
     std::array<uint32_t, kTileSize * kTileSize> id;
+    alignas(16) std::array<uint32_t, kTileSize * kTileSize> color;
   };
 
   void Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
@@ -128,6 +132,8 @@ struct Renderer::Impl {
   void RasterTile(int tile, int worker, const RenderOptions& options);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
+  template <class Shader>
+  void ShadeTileSimd(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   LitColor FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1, uint32_t i2) const;
 
   detail::ThreadPool pool;
@@ -608,6 +614,73 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
   tilePixels[size_t(tile)] = shaded;
 }
 
+// Triangle by triangle, in the order they were rasterized: every group of four pixels of the
+// triangle's box that the visibility buffer gives it is shaded across the lanes into the tile's
+// colour buffer, which starts as the background. Each pixel is shaded once, by its owner.
+template <class Shader>
+void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& options, Image& out,
+                                   ImageF* depth) {
+  using Shader4 = typename detail::Simd<Shader>::type;
+  const Shader shader;
+  WorkerScratch& s = scratch[size_t(worker)];
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width);
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height);
+  s.color.fill(detail::PackPixel(options.background));
+  detail::Fragment4 q;
+  size_t shaded = 0;
+  for (size_t c = 0; c < chunkCount; ++c) {
+    const Chunk& chunk = chunks[c];
+    for (const uint32_t local : chunk.bins[size_t(tile)]) {
+      const TriSetup& t = chunk.tris[local];
+      const uint32_t id = (uint32_t(c) << 16) | local;
+      const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
+      // Groups of four from a multiple of four in tile coordinates (the buffers are 64 wide).
+      const int gx0 = (std::max(t.minX, tileX0) - tileX0) & ~3;
+      const int gx1 = std::min(t.maxX, tileX1 - 1) - tileX0;
+      const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1 - 1);
+      bool begun = false;
+      for (int y = y0; y <= y1; ++y) {
+        const size_t row = size_t(y - tileY0) * kTileSize;
+        for (int gx = gx0; gx <= gx1; gx += 4) {
+          const __m128i ids =
+              _mm_load_si128(reinterpret_cast<const __m128i*>(s.id.data() + row + size_t(gx)));
+          const __m128i hit = _mm_cmpeq_epi32(ids, id4);
+          const int active = _mm_movemask_ps(_mm_castsi128_ps(hit));
+          if (active == 0) continue;
+          if (!begun) {
+            q.f.Begin(t, materials[size_t(t.material)]);
+            begun = true;
+          }
+          q.At(tileX0 + gx, y);
+          __m128i packed;
+          if constexpr (!std::is_void_v<Shader4>) {
+            packed = detail::PackPixels(Shader4::Shade4(q, env, active));
+          } else {
+            alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
+            for (int i = 0; i < 4; ++i)
+              if ((active & (1 << i)) != 0)
+                lanes[i] = detail::PackPixel(shader.Shade(q.Lane(i), env));
+            packed = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
+          }
+          __m128i* dst = reinterpret_cast<__m128i*>(s.color.data() + row + size_t(gx));
+          _mm_store_si128(dst, _mm_or_si128(_mm_and_si128(hit, packed),
+                                            _mm_andnot_si128(hit, _mm_load_si128(dst))));
+          shaded += size_t(__builtin_popcount(unsigned(active)));
+        }
+      }
+    }
+  }
+  for (int y = tileY0; y < tileY1; ++y) {
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    const size_t at = size_t(y) * size_t(options.width) + size_t(tileX0);
+    std::copy_n(s.color.data() + row, tileX1 - tileX0, out.pixels.data() + at);
+    if (depth != nullptr)
+      std::copy_n(s.depth.data() + row, tileX1 - tileX0, depth->data.data() + at);
+  }
+  tilePixels[size_t(tile)] = shaded;
+}
+
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
   GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
                options.height <= kMaxSide);
@@ -634,15 +707,24 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
       (depth->width != o.width || depth->height != o.height || depth->channels != 1))
     *depth = ImageF(o.width, o.height, 1, 1.0f);
   im.coverage = nullptr;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   im.Prepare(scene, view, lights, ambient, o);
   im.VertexStage(o);
+  const auto t1 = Clock::now();
   im.SetupStage(o);
+  const auto t2 = Clock::now();
   const int tiles = im.tilesX * im.tilesY;
+  const bool scalar = o.scalarReference || ActiveSimdLevel() == SimdLevel::Scalar;
   auto run = [&](auto shader) {
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
       im.RasterTile(tile, worker, o);
-      im.ShadeTile<S>(tile, worker, o, out, depth);
+      if (scalar) {
+        im.ShadeTile<S>(tile, worker, o, out, depth);
+      } else {
+        im.ShadeTileSimd<S>(tile, worker, o, out, depth);
+      }
     });
   };
   switch (o.shading) {
@@ -662,8 +744,15 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
       run(detail::NormalsShader{});
       break;
   }
+  const auto t3 = Clock::now();
   if (stats != nullptr) {
     *stats = RenderStats{};
+    auto ms = [](auto a, auto b) {
+      return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    stats->vertexMs = ms(t0, t1);
+    stats->setupMs = ms(t1, t2);
+    stats->tileMs = ms(t2, t3);
     for (const auto& w : im.instances) stats->trianglesIn += w.mesh->indices.size() / 3;
     for (size_t c = 0; c < im.chunkCount; ++c) {
       stats->trianglesClipped += im.chunks[c].clippedTriangles;

@@ -37,6 +37,7 @@ struct Fragment {
   const FrameMaterial* material;
   float b[3];              // perspective-correct barycentrics (sum 1)
   float W;                 // sum of the screen-space barycentrics times 1/w
+  float invW;              // 1 / W: the pixel's w
   float dWdx, dWdy;        // its screen gradients
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
   float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
@@ -74,10 +75,10 @@ struct Fragment {
     const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
     const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
     W = q0 + q1 + q2;
-    const float inv = 1.0f / W;
-    b[0] = q0 * inv;
-    b[1] = q1 * inv;
-    b[2] = q2 * inv;
+    invW = 1.0f / W;
+    b[0] = q0 * invW;
+    b[1] = q1 * invW;
+    b[2] = q2 * invW;
   }
 
   template <class T>
@@ -93,7 +94,7 @@ struct Fragment {
   color4 Sample(const Texture& tex, int set) const {
     const uv2 uv = MixUv(set == 0 ? &Varying::uv0 : &Varying::uv1);
     const float* g = uvGrad[set];
-    const float inv = 1.0f / W;
+    const float inv = invW;
     return UnpackTexel(SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv,
                                    (g[2] - uv.v * dWdx) * inv, (g[1] - uv.u * dWdy) * inv,
                                    (g[3] - uv.v * dWdy) * inv));

@@ -33,6 +33,12 @@ inline color4 UnpackTexel(uint32_t t) {
           float(t >> 24) * k};
 }
 
+// floor() for |v| < 2^31 without a library call (SSE2 has no rounding-mode instruction).
+inline int FloorToInt(float v) {
+  const int t = static_cast<int>(v);
+  return t - (float(t) > v ? 1 : 0);
+}
+
 // a + (b - a) * f / 256 per byte, f in [0, 256].
 inline uint32_t LerpTexel(uint32_t a, uint32_t b, uint32_t f) {
   const uint32_t g = 256 - f;
@@ -67,8 +73,7 @@ inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, fl
   constexpr float kLimit = 4194304.0f;
   const float x = std::clamp(u * float(l.width) - 0.5f, -kLimit, kLimit);
   const float y = std::clamp(v * float(l.height) - 0.5f, -kLimit, kLimit);
-  const int fx = static_cast<int>(std::floor(x * 256.0f)),
-            fy = static_cast<int>(std::floor(y * 256.0f));
+  const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
   const int x0 = fx >> 8, y0 = fy >> 8;
   const auto ax = uint32_t(fx & 0xFF), ay = uint32_t(fy & 0xFF);
   const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);

@@ -491,6 +491,39 @@ TEST(Renderer, SameImageForAnyThreadCount) {
   }
 }
 
+TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
+  // The showcase (textured floor, every light kind) and a textured quad at a slant, in every
+  // shading model: the SSE2 tile stage and the scalar reference write the same pixels.
+  Scene s = MakeBuiltinScene("showcase");
+  Texture checker;
+  checker.levels.resize(1);
+  checker.levels[0].width = 8;
+  checker.levels[0].height = 4;
+  for (uint32_t i = 0; i < 32; ++i)
+    checker.levels[0].texels.push_back(0xFF000000u | (i * 0x0705F3u));
+  checker.BuildMips();
+  s.textures.push_back(checker);
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 1;
+    if (i % 2 == 1) s.materials[i].lightmap = s.materials[i].diffuseTexture;  // as in levels
+  }
+  for (Mesh& m : s.meshes) m.uv1 = m.uv0;
+  for (Shading sh :
+       {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
+    RenderOptions o = Options(sh, 2);
+    o.width = 301;
+    o.height = 163;
+    const View v = MakeView(s.cameras.front(), o.width, o.height);
+    Image simd, scalar;
+    ImageF depthSimd, depthScalar;
+    Renderer(o).Render(s, v, simd, &depthSimd);
+    o.scalarReference = true;
+    Renderer(o).Render(s, v, scalar, &depthScalar);
+    ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh);
+    ASSERT_EQ(depthSimd.data, depthScalar.data);
+  }
+}
+
 TEST(Renderer, BadGeometryIsSkippedNotDrawnOrCrashed) {
   Mesh m;
   m.positions = {point3(-1, -1, 4), point3(0, 1, 4), point3(1, -1, 4), point3(NAN, 0, 4),

@@ -20,6 +20,7 @@
 #include <span>
 #include <vector>
 
+#include "gimbal/core/cpu.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/matrix4.hpp"
@@ -46,6 +47,9 @@ struct RenderOptions {
   int threads = 0;  // 0: every hardware thread
   LightingOptions lighting;
   bool textures = true;  // diffuse textures and lightmaps
+  // The tile stage shades four pixels at a time with SSE2; the scalar loop it mirrors (same
+  // bytes out) is the reference, also chosen by GIMBAL_SIMD=scalar.
+  bool scalarReference = false;
 };
 
 // Where the camera is: world-to-view and projection matrices (row vectors, depth in [0, 1]).
@@ -69,6 +73,8 @@ struct RenderStats {
   size_t trianglesCulled = 0;   // back faces, zero-area and fully outside
   size_t trianglesDrawn = 0;    // after clipping, set up and binned
   size_t pixelsShaded = 0;      // covered pixels (each shaded once)
+  // Wall time of each stage, in milliseconds.
+  double vertexMs = 0.0, setupMs = 0.0, tileMs = 0.0;
 };
 
 class Renderer {

@@ -1,0 +1,237 @@
+// The tile stage's shading, four pixels at a time with SSE2 (baseline x86-64, so no dispatch).
+// The scalar ShadeTile is the reference: every operation here mirrors its float operations in
+// the same order (SSE2 has no fused multiply-add), so the two give the same bytes; tests compare
+// them. Shaders with a Shade4 (flat, Gouraud) run across the lanes; the others (Phong, depth,
+// normals) run their scalar Shade lane by lane.
+#pragma once
+
+#include <emmintrin.h>
+
+#include <cstdint>
+
+#include "shaders.hpp"
+
+namespace gimbal::detail {
+
+// Four horizontally adjacent pixels of one triangle: barycentrics across the lanes.
+struct Fragment4 {
+  Fragment f;  // the per-triangle constants (Fragment::Begin)
+  __m128 b0, b1, b2, w, invW;
+
+  void At(int x, int y) {
+    const TriSetup& t = *f.tri;
+    const __m128 px = _mm_add_ps(_mm_set_ps(float(x + 3), float(x + 2), float(x + 1), float(x)),
+                                 _mm_set1_ps(0.5f));
+    const __m128 dx = _mm_sub_ps(px, _mm_set1_ps(t.refX));
+    const float dy = (float(y) + 0.5f) - t.refY;
+    const __m128 l1 = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), dx), _mm_set1_ps(t.bB[0] * dy));
+    const __m128 l2 = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[1]), dx), _mm_set1_ps(t.bB[1] * dy));
+    const __m128 q0 =
+        _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(_mm_set1_ps(1.0f), l1), l2), _mm_set1_ps(t.invW[0]));
+    const __m128 q1 = _mm_mul_ps(l1, _mm_set1_ps(t.invW[1]));
+    const __m128 q2 = _mm_mul_ps(l2, _mm_set1_ps(t.invW[2]));
+    w = _mm_add_ps(_mm_add_ps(q0, q1), q2);
+    invW = _mm_div_ps(_mm_set1_ps(1.0f), w);
+    b0 = _mm_mul_ps(q0, invW);
+    b1 = _mm_mul_ps(q1, invW);
+    b2 = _mm_mul_ps(q2, invW);
+  }
+  // a0 * b0 + a1 * b1 + a2 * b2 across the lanes, as Fragment::Mix computes it.
+  __m128 Mix(float a0, float a1, float a2) const {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(a0), b0), _mm_mul_ps(_mm_set1_ps(a1), b1)),
+                      _mm_mul_ps(_mm_set1_ps(a2), b2));
+  }
+  // The scalar fragment of one lane, for shaders without a Shade4.
+  Fragment Lane(int i) const {
+    alignas(16) float c0[4], c1[4], c2[4], ww[4], iw[4];
+    _mm_store_ps(c0, b0);
+    _mm_store_ps(c1, b1);
+    _mm_store_ps(c2, b2);
+    _mm_store_ps(ww, w);
+    _mm_store_ps(iw, invW);
+    Fragment g = f;
+    g.b[0] = c0[i];
+    g.b[1] = c1[i];
+    g.b[2] = c2[i];
+    g.W = ww[i];
+    g.invW = iw[i];
+    return g;
+  }
+};
+
+// Four colours, one channel per register.
+struct Color4x4 {
+  __m128 r, g, b, a;
+};
+
+inline __m128 Saturate4(__m128 v) {
+  // max(NaN, 0) is 0 (the second operand), as Saturate maps NaN to 0.
+  return _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+}
+
+inline __m128i PackPixels(const Color4x4& c) {
+  const __m128 k = _mm_set1_ps(255.0f), h = _mm_set1_ps(0.5f);
+  auto bytes = [&](__m128 v) {
+    return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(Saturate4(v), k), h));
+  };
+  return _mm_or_si128(_mm_or_si128(bytes(c.r), _mm_slli_epi32(bytes(c.g), 8)),
+                      _mm_or_si128(_mm_slli_epi32(bytes(c.b), 16), _mm_slli_epi32(bytes(c.a), 24)));
+}
+
+inline Color4x4 UnpackTexels(__m128i t) {
+  const __m128i m = _mm_set1_epi32(0xFF);
+  const __m128 k = _mm_set1_ps(1.0f / 255.0f);
+  return {_mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(t, m)), k),
+          _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(t, 8), m)), k),
+          _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(t, 16), m)), k),
+          _mm_mul_ps(_mm_cvtepi32_ps(_mm_srli_epi32(t, 24)), k)};
+}
+
+// (a * (256 - f) + b * f) >> 8 per byte, two pixels per register in 16-bit lanes: the same
+// arithmetic as LerpTexel (no sum exceeds 255 * 256).
+inline __m128i Lerp16(__m128i a, __m128i b, __m128i f) {
+  const __m128i g = _mm_sub_epi16(_mm_set1_epi16(256), f);
+  return _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(a, g), _mm_mullo_epi16(b, f)), 8);
+}
+
+inline __m128i BilerpTexels(__m128i t00, __m128i t10, __m128i t01, __m128i t11, __m128i ax,
+                            __m128i ay) {
+  const __m128i z = _mm_setzero_si128();
+  // Each lane's weight in all four 16-bit channels of its pixel.
+  auto spread = [](__m128i f, bool high) {
+    const __m128i p = _mm_packs_epi32(f, f);     // f0 f1 f2 f3 f0 f1 f2 f3
+    const __m128i q = _mm_unpacklo_epi16(p, p);  // f0 f0 f1 f1 f2 f2 f3 f3
+    return high ? _mm_unpackhi_epi32(q, q) : _mm_unpacklo_epi32(q, q);
+  };
+  __m128i out[2];
+  for (int h = 0; h < 2; ++h) {
+    auto half = [&](__m128i t) { return h ? _mm_unpackhi_epi8(t, z) : _mm_unpacklo_epi8(t, z); };
+    const __m128i fx = spread(ax, h == 1), fy = spread(ay, h == 1);
+    const __m128i top = Lerp16(half(t00), half(t10), fx);
+    const __m128i bottom = Lerp16(half(t01), half(t11), fx);
+    out[h] = Lerp16(top, bottom, fy);
+  }
+  return _mm_packus_epi16(out[0], out[1]);
+}
+
+// SampleTexel for four lanes; `active` lanes only (others read texel 0 of level 0).
+inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx, __m128 dvdx,
+                            __m128 dudy, __m128 dvdy, int active) {
+  alignas(16) float us[4], vs[4], ux[4], vx[4], uy[4], vy[4];
+  _mm_store_ps(us, u);
+  _mm_store_ps(vs, v);
+  _mm_store_ps(ux, dudx);
+  _mm_store_ps(vx, dvdx);
+  _mm_store_ps(uy, dudy);
+  _mm_store_ps(vy, dvdy);
+  alignas(16) uint32_t t00[4], t10[4], t01[4], t11[4];
+  alignas(16) int32_t ax[4], ay[4];
+  const int levels = static_cast<int>(tex.levels.size());
+  const float w0 = float(tex.levels[0].width), h0 = float(tex.levels[0].height);
+  constexpr float kLimit = 4194304.0f;
+  for (int i = 0; i < 4; ++i) {
+    if ((active & (1 << i)) == 0) {
+      t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
+      ax[i] = ay[i] = 0;
+      continue;
+    }
+    const float rx = (ux[i] * w0) * (ux[i] * w0) + (vx[i] * h0) * (vx[i] * h0);
+    const float ry = (uy[i] * w0) * (uy[i] * w0) + (vy[i] * h0) * (vy[i] * h0);
+    const Texture::Level& l = tex.levels[size_t(MipLevel(std::max(rx, ry), levels))];
+    const float x = std::clamp(us[i] * float(l.width) - 0.5f, -kLimit, kLimit);
+    const float y = std::clamp(vs[i] * float(l.height) - 0.5f, -kLimit, kLimit);
+    const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
+    const int x0 = fx >> 8, y0 = fy >> 8;
+    ax[i] = fx & 0xFF;
+    ay[i] = fy & 0xFF;
+    const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
+    const int ya = WrapCoord(y0, l.height, tex.wrapV), yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
+    const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
+    const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
+    t00[i] = row0[xa];
+    t10[i] = row0[xb];
+    t01[i] = row1[xa];
+    t11[i] = row1[xb];
+  }
+  auto load = [](const auto* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
+  return BilerpTexels(load(t00), load(t10), load(t01), load(t11), load(ax), load(ay));
+}
+
+// Fragment::Sample across the lanes.
+inline Color4x4 Sample4(const Fragment4& q, const Texture& tex, int set, int active) {
+  const TriSetup& t = *q.f.tri;
+  const uv2 &p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1, &p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1,
+            &p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
+  const __m128 u = q.Mix(p0.u, p1.u, p2.u), v = q.Mix(p0.v, p1.v, p2.v);
+  const float* g = q.f.uvGrad[set];
+  const __m128 wx = _mm_set1_ps(q.f.dWdx), wy = _mm_set1_ps(q.f.dWdy);
+  auto d = [&](float gi, __m128 c, __m128 wd) {
+    return _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(gi), _mm_mul_ps(c, wd)), q.invW);
+  };
+  return UnpackTexels(SampleTexel4(tex, u, v, d(g[0], u, wx), d(g[2], v, wx), d(g[1], u, wy),
+                                   d(g[3], v, wy), active));
+}
+
+// Surface() across the lanes: `lit` holds the lit diffuse (r, g, b, a) and specular (r, g, b).
+inline Color4x4 Surface4(const Fragment4& q, const ShadeEnv& env, const Color4x4& diffuse,
+                         const __m128 specular[3], int active) {
+  const FrameMaterial& m = *q.f.material;
+  if (m.lightmap != nullptr && env.textures) {
+    Color4x4 c = m.texture != nullptr ? Sample4(q, *m.texture, 0, active)
+                                      : Color4x4{_mm_set1_ps(1.0f), _mm_set1_ps(1.0f),
+                                                 _mm_set1_ps(1.0f), _mm_set1_ps(1.0f)};
+    const Color4x4 l = Sample4(q, *m.lightmap, 1, active);
+    return {_mm_add_ps(_mm_mul_ps(c.r, l.r), _mm_set1_ps(m.colors.emissive.r)),
+            _mm_add_ps(_mm_mul_ps(c.g, l.g), _mm_set1_ps(m.colors.emissive.g)),
+            _mm_add_ps(_mm_mul_ps(c.b, l.b), _mm_set1_ps(m.colors.emissive.b)), c.a};
+  }
+  if (m.texture != nullptr && env.textures) {
+    const Color4x4 x = Sample4(q, *m.texture, 0, active);
+    return {_mm_add_ps(_mm_mul_ps(diffuse.r, x.r), specular[0]),
+            _mm_add_ps(_mm_mul_ps(diffuse.g, x.g), specular[1]),
+            _mm_add_ps(_mm_mul_ps(diffuse.b, x.b), specular[2]), _mm_mul_ps(diffuse.a, x.a)};
+  }
+  // Combine with a white texel: the multiplications by 1 are exact.
+  return {_mm_add_ps(diffuse.r, specular[0]), _mm_add_ps(diffuse.g, specular[1]),
+          _mm_add_ps(diffuse.b, specular[2]), diffuse.a};
+}
+
+struct FlatShader4 {
+  static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env, int active) {
+    const LitColor& lit = q.f.tri->flat;
+    const Color4x4 d{_mm_set1_ps(lit.diffuse.r), _mm_set1_ps(lit.diffuse.g),
+                     _mm_set1_ps(lit.diffuse.b), _mm_set1_ps(lit.diffuse.a)};
+    const __m128 s[3] = {_mm_set1_ps(lit.specular.r), _mm_set1_ps(lit.specular.g),
+                         _mm_set1_ps(lit.specular.b)};
+    return Surface4(q, env, d, s, active);
+  }
+};
+
+struct GouraudShader4 {
+  static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env, int active) {
+    const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
+    const Color4x4 d{
+        q.Mix(a.diffuse.r, b.diffuse.r, c.diffuse.r), q.Mix(a.diffuse.g, b.diffuse.g, c.diffuse.g),
+        q.Mix(a.diffuse.b, b.diffuse.b, c.diffuse.b), q.Mix(a.diffuse.a, b.diffuse.a, c.diffuse.a)};
+    const __m128 s[3] = {q.Mix(a.specular.r, b.specular.r, c.specular.r),
+                         q.Mix(a.specular.g, b.specular.g, c.specular.g),
+                         q.Mix(a.specular.b, b.specular.b, c.specular.b)};
+    return Surface4(q, env, d, s, active);
+  }
+};
+
+// The SIMD counterpart of a scalar shader, where there is one.
+template <class Shader>
+struct Simd {
+  using type = void;
+};
+template <>
+struct Simd<FlatShader> {
+  using type = FlatShader4;
+};
+template <>
+struct Simd<GouraudShader> {
+  using type = GouraudShader4;
+};
+
+}  // namespace gimbal::detail
