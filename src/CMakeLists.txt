@@ -26,6 +26,7 @@ add_library(gimbal
   math/quat.cpp
   scene/scene.cpp
   scene/primitives.cpp
+  scene/teapot.cpp
   scene/builtin.cpp
   # io: readers and writers (io/*.cpp)
   io/pk3.cpp

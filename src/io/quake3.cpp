@@ -23,6 +23,8 @@ namespace {
 constexpr size_t kHeaderBytes = 8 + 17 * 8;
 constexpr int kMaxPatchSize = 65;
 constexpr int kMaxImageSide = 8192;
+// Decoded texels (with mip chains) a level may hold; textures beyond it count as missing.
+constexpr size_t kMaxTextureBytes = size_t{1} << 30;
 constexpr size_t kLightmapSide = 128;
 constexpr size_t kLightmapBytes = kLightmapSide * kLightmapSide * 3;
 
@@ -460,14 +462,18 @@ class Loader {
     scene_.instances.push_back(inst);
   }
 
-  // An RGBA8 texture, or nullopt if it does not decode or is too large (counted as missing).
-  static std::optional<Texture> Decode(const std::string& name, const std::vector<uint8_t>& bytes) {
+  // An RGBA8 texture, or nullopt if it does not decode, is too large, or would take the level's
+  // decoded textures past kMaxTextureBytes (counted as missing).
+  std::optional<Texture> Decode(const std::string& name, const std::vector<uint8_t>& bytes) {
     Image image;
     try {
       image = DecodeImage(name, bytes.data(), bytes.size(), kMaxImageSide);
     } catch (const LoadError&) {
       return std::nullopt;
     }
+    const size_t withMips = image.pixels.size() * sizeof(uint32_t) / 3 * 4;
+    if (textureBytes_ + withMips > kMaxTextureBytes) return std::nullopt;
+    textureBytes_ += withMips;
     Texture t;
     t.name = name;
     // Image and Texture share the texel layout (bytes R, G, B, A).
@@ -480,7 +486,14 @@ class Loader {
     for (const char* ext : {".tga", ".jpg"}) {
       const std::string file = name + ext;
       for (const auto& archive : archives) {
-        if (auto bytes = archive->Read(file)) {
+        // A damaged entry in a texture archive makes that texture missing, not the level.
+        std::optional<std::vector<uint8_t>> bytes;
+        try {
+          bytes = archive->Read(file);
+        } catch (const LoadError&) {
+          continue;
+        }
+        if (bytes) {
           if (auto t = Decode(name, *bytes)) return t;
         }
       }
@@ -498,6 +511,8 @@ class Loader {
     }
     return std::nullopt;
   }
+
+  size_t textureBytes_ = 0;
 
   int Checker() {
     if (checker_ < 0) {

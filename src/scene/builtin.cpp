@@ -44,6 +44,8 @@ Scene Showcase() {
   const int green =
       AddMaterial(s, "satin green", {0.2f, 0.7f, 0.3f, 1.0f}, {0.3f, 0.3f, 0.3f, 1.0f}, 10.0f);
   const int violet = AddMaterial(s, "matte violet", {0.7f, 0.3f, 0.7f, 1.0f});
+  const int porcelain =
+      AddMaterial(s, "porcelain", {0.9f, 0.88f, 0.82f, 1.0f}, {0.8f, 0.8f, 0.8f, 1.0f}, 60.0f);
 
   // A finely divided floor so per-vertex lighting shows the point and spot pools.
   AddObject(s, Plane(12.0f, 12.0f, 24, 24, floor), matrix4());
@@ -55,6 +57,8 @@ Scene Showcase() {
             matrix4::XRot(DegToRad(-60.0f)) * matrix4::Translation({0.8f, 0.9f, 0.2f}));
   AddObject(s, Cylinder(0.5f, 1.2f, 40, green), matrix4::Translation({2.5f, 0.6f, 1.2f}));
   AddObject(s, Cone(0.5f, 1.2f, 40, violet), matrix4::Translation({1.7f, 0.6f, -1.4f}));
+  // Front left, under the point lamp, spout toward +x: x in [-2.54, -0.09], z in [-2.11, -0.59].
+  AddObject(s, Teapot(1.2f, 8, porcelain), matrix4::Translation({-1.4f, 0.0f, -1.35f}));
 
   Light sun;
   sun.type = LightType::Directional;

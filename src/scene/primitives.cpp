@@ -1,7 +1,10 @@
 // Primitive mesh generators (see primitives.hpp for the shapes and their parameterizations).
 #include "gimbal/scene/primitives.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "gimbal/core/check.hpp"
@@ -93,6 +96,74 @@ void AddCap(Mesh& m, float radius, float y, int segments, bool up) {
     else
       AddTriangle(m, centre, r0, r1);
   }
+}
+
+// A parameter k / n; kept as integers so that a border shared by two patches, even one they run
+// along in opposite directions, is evaluated bit for bit alike.
+struct Param {
+  int k, n;
+};
+
+struct CurvePoint {
+  point3 at, tangent;
+};
+
+// Symmetric in a and b at the midpoint, and exact when a == b.
+point3 Mix(const point3& a, const point3& b, float t) {
+  return t == 0.5f ? (a + b) * 0.5f : Lerp(a, b, t);
+}
+
+// A cubic Bezier curve's point and derivative by de Casteljau. The ends are exact, the curve
+// reversed at n - k gives the same point, and equal control points stay equal (a collapsed row
+// stays one point with a zero derivative).
+CurvePoint Cubic(const point3* p, Param t) {
+  if (2 * t.k > t.n) {
+    const point3 reversed[4] = {p[3], p[2], p[1], p[0]};
+    const CurvePoint c = Cubic(reversed, {t.n - t.k, t.n});
+    return {c.at, -c.tangent};
+  }
+  if (t.k == 0) return {p[0], (p[1] - p[0]) * 3.0f};
+  const float f = static_cast<float>(t.k) / static_cast<float>(t.n);
+  const point3 q0 = Mix(p[0], p[1], f), q1 = Mix(p[1], p[2], f), q2 = Mix(p[2], p[3], f);
+  const point3 r0 = Mix(q0, q1, f), r1 = Mix(q1, q2, f);
+  return {Mix(r0, r1, f), (r1 - r0) * 3.0f};
+}
+
+struct PatchPoint {
+  point3 position, dPdu, dPdv;
+};
+// Control point (i, j) is row i along u, column j along v.
+PatchPoint EvaluatePatch(const std::array<point3, 16>& control, Param u, Param v) {
+  point3 rows[4], rowTangents[4];
+  for (int i = 0; i < 4; ++i) {
+    const CurvePoint c = Cubic(&control[static_cast<size_t>(4 * i)], v);
+    rows[i] = c.at;
+    rowTangents[i] = c.tangent;
+  }
+  const CurvePoint across = Cubic(rows, u);
+  return {across.at, across.tangent, Cubic(rowTangents, u).at};
+}
+
+// dP/du ^ dP/dv, unit length; it faces outward on every teapot patch (Newell's data turned
+// Y-up). Zero where it degenerates: a derivative vanishes (a collapsed row) or the two are
+// parallel.
+point3 SurfaceNormal(const PatchPoint& p) {
+  const point3 n = p.dPdu ^ p.dPdv;
+  const bool valid = n.Mag() > 1e-6f * p.dPdu.Mag() * p.dPdv.Mag() && IsFinite(n);
+  return valid ? n.Normalized() : point3::Zero();
+}
+
+// The normal at a degenerate grid point, taken a little way toward the patch's centre: 1/1000,
+// then 1/100, then 1/10 of a grid cell; +y is the last resort.
+point3 NormalNear(const std::array<point3, 16>& control, Param u, Param v) {
+  for (int step : {1, 10, 100}) {
+    auto inward = [&](Param t) {
+      return Param{1000 * t.k + (2 * t.k > t.n ? -step : step), 1000 * t.n};
+    };
+    const point3 n = SurfaceNormal(EvaluatePatch(control, inward(u), inward(v)));
+    if (n != point3::Zero()) return n;
+  }
+  return point3::UnitY();
 }
 
 void Finish(Mesh& m, const char* name, int material) {
@@ -213,6 +284,59 @@ Mesh Cone(float radius, float height, int segments, int material) {
   });
   AddCap(m, radius, bottom, segments, false);
   Finish(m, "cone", material);
+  return m;
+}
+
+Mesh Teapot(float size, int tessellation, int material) {
+  GIMBAL_CHECK(PositiveFinite(size));
+  GIMBAL_CHECK(tessellation >= 2 && tessellation <= 1024);
+  const int n = tessellation, side = n + 1;
+  Mesh m;
+  std::vector<GridVertex> grid(static_cast<size_t>(side * side));
+  std::vector<uint32_t> index(grid.size());
+  for (int patch = 0; patch < kTeapotPatchCount; ++patch) {
+    const std::array<point3, 16> control = TeapotPatch(patch, size);
+    for (int i = 0; i <= n; ++i) {
+      for (int j = 0; j <= n; ++j) {
+        const Param u{i, n}, v{j, n};
+        const PatchPoint p = EvaluatePatch(control, u, v);
+        point3 normal = SurfaceNormal(p);
+        if (normal == point3::Zero()) normal = NormalNear(control, u, v);
+        grid[static_cast<size_t>(i * side + j)] = {p.position,
+                                                   normal,
+                                                   {static_cast<float>(j) / static_cast<float>(n),
+                                                    static_cast<float>(i) / static_cast<float>(n)}};
+      }
+    }
+    // Vertices are added when a kept triangle first uses them, so the corner left alone by the
+    // dropped triangles at a collapsed row is not added at all.
+    std::fill(index.begin(), index.end(), UINT32_MAX);
+    auto vertex = [&](int i, int j) {
+      const size_t k = static_cast<size_t>(i * side + j);
+      if (index[k] == UINT32_MAX) {
+        index[k] = static_cast<uint32_t>(m.positions.size());
+        AddVertex(m, grid[k]);
+      }
+      return index[k];
+    };
+    auto triangle = [&](int ia, int ja, int ib, int jb, int ic, int jc) {
+      const point3& a = grid[static_cast<size_t>(ia * side + ja)].position;
+      const point3& b = grid[static_cast<size_t>(ib * side + jb)].position;
+      const point3& c = grid[static_cast<size_t>(ic * side + jc)].position;
+      if (((b - a) ^ (c - a)) == point3::Zero()) return;  // zero area: a collapsed row
+      const uint32_t va = vertex(ia, ja), vb = vertex(ib, jb), vc = vertex(ic, jc);
+      AddTriangle(m, va, vb, vc);
+    };
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        // Corners a = (i, j), b = (i, j + 1), c = (i + 1, j), d = (i + 1, j + 1): a, c, b is
+        // clockwise seen from the side dP/du ^ dP/dv points to.
+        triangle(i, j, i + 1, j, i, j + 1);
+        triangle(i, j + 1, i + 1, j, i + 1, j + 1);
+      }
+    }
+  }
+  Finish(m, "teapot", material);
   return m;
 }
 

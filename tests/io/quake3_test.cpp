@@ -4,14 +4,22 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <zip.h>
+
+#if defined(__linux__)
+#include <sys/resource.h>
+#endif
 
 #include "gimbal/core/error.hpp"
 #include "gimbal/math/plane3.hpp"
@@ -337,6 +345,214 @@ TEST(Quake3Bad, ArchiveProblems) {
     EXPECT_NE(std::string(e.what()).find("no entry \"maps/no_such_map.bsp\""), std::string::npos)
         << e.what();
   }
+}
+
+// ---- crafted archives ----
+
+uint32_t Crc32(const std::vector<uint8_t>& bytes) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (uint8_t b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+void Put16(std::vector<uint8_t>& v, uint64_t x) { Bsp::Put(v, static_cast<uint16_t>(x)); }
+void Put32(std::vector<uint8_t>& v, uint64_t x) { Bsp::Put(v, static_cast<uint32_t>(x)); }
+
+// One ZIP entry written byte by byte, so that its headers can lie. By default they tell the
+// truth; sizes of 4 GiB or more are written as ZIP64 extra fields.
+struct ZipEntry {
+  std::string name = "maps/x.bsp";
+  std::vector<uint8_t> data = Bsp().Bytes();
+  bool deflate = true;  // as deflate "stored" blocks (method 8), else method 0
+  std::optional<uint64_t> size, packed, localSize, localPacked;
+  std::optional<uint32_t> crc;
+
+  std::vector<uint8_t> Payload() const {
+    if (!deflate) return data;
+    std::vector<uint8_t> out;
+    size_t at = 0;
+    do {  // blocks of BFINAL, BTYPE 00, LEN, NLEN, bytes
+      const size_t n = std::min<size_t>(65535, data.size() - at);
+      out.push_back(at + n == data.size() ? 1 : 0);
+      Put16(out, n);
+      Put16(out, ~n & 0xFFFF);
+      out.insert(out.end(), data.begin() + static_cast<ptrdiff_t>(at),
+                 data.begin() + static_cast<ptrdiff_t>(at + n));
+      at += n;
+    } while (at < data.size());
+    return out;
+  }
+};
+
+// Local header, data, central directory and end record for one entry.
+std::vector<uint8_t> ZipBytes(const ZipEntry& e) {
+  const std::vector<uint8_t> payload = e.Payload();
+  const uint32_t crc = e.crc.value_or(Crc32(e.data));
+  const uint64_t size = e.size.value_or(e.data.size()), packed = e.packed.value_or(payload.size());
+  const uint64_t localSize = e.localSize.value_or(size);
+  const uint64_t localPacked = e.localPacked.value_or(packed);
+  constexpr uint64_t kSee64 = 0xFFFFFFFFu;
+  auto header = [&](std::vector<uint8_t>& out, bool local, uint64_t sz, uint64_t pk) {
+    // ZIP64: a local header must carry both sizes there; a central one carries what overflows.
+    const bool wide = sz >= kSee64 || pk >= kSee64;
+    std::vector<uint8_t> extra;
+    if (wide) {
+      Put16(extra, 1);
+      Put16(extra, local || pk >= kSee64 ? 16 : 8);
+      Bsp::Put(extra, sz);
+      if (local || pk >= kSee64) Bsp::Put(extra, pk);
+    }
+    Put32(out, local ? 0x04034b50 : 0x02014b50);
+    if (!local) Put16(out, wide ? 45 : 20);  // made by
+    Put16(out, wide ? 45 : 20);              // needed
+    Put16(out, 0);                           // flags
+    Put16(out, e.deflate ? 8 : 0);
+    Put16(out, 0);     // time
+    Put16(out, 0x21);  // date: 1980-01-01
+    Put32(out, crc);
+    Put32(out, wide && (local || pk >= kSee64) ? kSee64 : pk);
+    Put32(out, wide ? kSee64 : sz);
+    Put16(out, e.name.size());
+    Put16(out, extra.size());
+    if (!local) {
+      for (int k = 0; k < 3; ++k) Put16(out, 0);  // comment, disk, internal attributes
+      Put32(out, 0);                              // external attributes
+      Put32(out, 0);                              // the local header's offset
+    }
+    out.insert(out.end(), e.name.begin(), e.name.end());
+    out.insert(out.end(), extra.begin(), extra.end());
+  };
+  std::vector<uint8_t> out;
+  header(out, true, localSize, localPacked);
+  out.insert(out.end(), payload.begin(), payload.end());
+  const size_t directory = out.size();
+  header(out, false, size, packed);
+  const size_t directoryBytes = out.size() - directory;
+  Put32(out, 0x06054b50);
+  Put16(out, 0);
+  Put16(out, 0);
+  Put16(out, 1);
+  Put16(out, 1);
+  Put32(out, directoryBytes);
+  Put32(out, directory);
+  Put16(out, 0);
+  return out;
+}
+
+// Loads "ARCHIVE:maps/x.bsp" and returns the LoadError's message ("" if none was thrown).
+std::string LoadArchiveError(const std::string& file, const ZipEntry& e) {
+  const std::string path = WriteTemp(file, ZipBytes(e));
+  std::string what;
+  try {
+    LoadQuake3(path + ":maps/x.bsp");
+  } catch (const LoadError& error) {
+    what = error.what();
+  }
+  std::filesystem::remove(path);
+  return what;
+}
+
+TEST(Quake3Archive, CraftedArchivesLoad) {
+  EXPECT_EQ(ZipEntry().data.size(), 545u);  // the crafted BSP, as the messages below count it
+  for (bool deflate : {true, false}) {
+    ZipEntry e;
+    e.deflate = deflate;
+    const std::string path = WriteTemp("gimbal_q3_ok.pk3", ZipBytes(e));
+    Scene s;
+    ASSERT_NO_THROW(s = LoadQuake3(path + ":maps/x.bsp")) << deflate;
+    EXPECT_EQ(s.meshes[0].TriangleCount(), 1u);
+    std::filesystem::remove(path);
+  }
+}
+
+// Each problem is refused with one line naming the archive (and the entry, once the central
+// directory has been read) and what is wrong.
+struct ArchiveCase {
+  const char* label;
+  ZipEntry entry;
+  const char* phrase;
+  bool namesEntry = true;
+};
+
+std::vector<ArchiveCase> LyingArchives() {
+  std::vector<ArchiveCase> cases;
+  constexpr bool kEntry = true, kArchive = false;  // what the message names
+  auto add = [&](const char* label, bool namesEntry, const char* phrase, auto edit) {
+    ZipEntry e;
+    edit(e);
+    cases.push_back({label, e, phrase, namesEntry});
+  };
+  // (a) Both headers claim 4 GiB (as ZIP64) for a few hundred bytes of deflate data.
+  add("4 GiB", kEntry, "is too large", [](ZipEntry& e) { e.size = 4ull << 30; });
+  // Under the fixed cap, but far beyond what that much deflate data can expand to.
+  add("400 MiB", kEntry, "more than deflate's 1032:1 allows",
+      [](ZipEntry& e) { e.size = 400ull << 20; });
+  add("stored", kEntry, "stored entry states", [](ZipEntry& e) {
+    e.deflate = false;
+    e.size = 100000;
+  });
+  // A compressed size past the central directory: libzip's consistency check refuses the archive.
+  add("packed beyond", kArchive, "not a ZIP archive", [](ZipEntry& e) { e.packed = 1u << 20; });
+  // (b) The compressed size cuts the deflate stream short (in both headers) ...
+  add("truncated", kEntry, "entry ends after 270 of its stated 545 bytes",
+      [](ZipEntry& e) { e.packed = e.Payload().size() / 2; });
+  // ... or the stated size is larger, or smaller, than the data.
+  add("short", kEntry, "entry ends after 545 of its stated 1545 bytes",
+      [](ZipEntry& e) { e.size = e.data.size() + 1000; });
+  add("long", kEntry, "entry holds more than its stated 272 bytes",
+      [](ZipEntry& e) { e.size = e.data.size() / 2; });
+  // (c) The data does not match its CRC.
+  add("crc", kEntry, "fails its CRC check", [](ZipEntry& e) { e.crc = Crc32(e.data) ^ 0x10u; });
+  // (d) The local header disagrees with the central directory.
+  add("local size", kArchive, "inconsistent ZIP archive", [](ZipEntry& e) { e.localSize = 12345; });
+  add("local packed", kArchive, "inconsistent ZIP archive",
+      [](ZipEntry& e) { e.localPacked = 77; });
+  return cases;
+}
+
+TEST(Quake3Archive, LyingSizesAndBadDataAreLoadErrors) {
+  for (const ArchiveCase& c : LyingArchives()) {
+    SCOPED_TRACE(c.label);
+    const std::string what = LoadArchiveError("gimbal_q3_lying.pk3", c.entry);
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "gimbal_q3_lying.pk3").string();
+    EXPECT_NE(what.find(c.namesEntry ? path + ":maps/x.bsp: " : path + ": "), std::string::npos)
+        << what;
+    EXPECT_NE(what.find(c.phrase), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+// With the process's data segment limited to what it uses plus 64 MiB, every lying archive
+// still fails with a LoadError, not with bad_alloc: nothing is allocated for a stated size.
+TEST(Quake3ArchiveDeathTest, LyingSizesAllocateLittle) {
+#if !defined(__linux__) || defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "needs Linux's RLIMIT_DATA (the sanitizer reserves its own memory)";
+#else
+  const std::vector<ArchiveCase> cases = LyingArchives();
+  auto run = [&] {
+    uint64_t dataKiB = 0;
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmData:", 0) == 0) dataKiB = std::strtoull(line.c_str() + 7, nullptr, 10);
+    const rlimit limit{static_cast<rlim_t>((dataKiB << 10) + (64ull << 20)), RLIM_INFINITY};
+    if (dataKiB == 0 || setrlimit(RLIMIT_DATA, &limit) != 0) std::_Exit(3);
+    int loadErrors = 0;
+    for (const ArchiveCase& c : cases) {
+      try {
+        loadErrors += !LoadArchiveError("gimbal_q3_small.pk3", c.entry).empty();
+      } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "bad_alloc: %s\n", c.label);
+        std::_Exit(2);
+      }
+    }
+    std::_Exit(loadErrors == static_cast<int>(cases.size()) ? 0 : 1);
+  };
+  EXPECT_EXIT(run(), testing::ExitedWithCode(0), "");
+#endif
 }
 
 TEST(Quake3Bad, FromMemoryNamesTheBuffer) {

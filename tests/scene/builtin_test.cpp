@@ -116,7 +116,7 @@ TEST(Builtin, ShowcaseHasEveryLightTypeAndFramedObjects) {
     }
   }
   EXPECT_GT(s.ambient.r + s.ambient.g + s.ambient.b, 0.0f);
-  EXPECT_GE(s.instances.size(), 5u);  // floor and at least four primitives
+  ASSERT_EQ(s.instances.size(), 7u);  // the floor, five primitives and the teapot
 
   // Distinct diffuse colours, some of them specular with a power.
   int specular = 0;
@@ -146,6 +146,36 @@ TEST(Builtin, ShowcaseHasEveryLightTypeAndFramedObjects) {
     EXPECT_GT(ndc.z, 0.0f);
     EXPECT_LT(ndc.z, 1.0f);
   }
+}
+
+TEST(Builtin, ShowcaseObjectsStandApartAndTheTeapotIsOneOfThem) {
+  const Scene s = MakeBuiltinScene("showcase");
+  std::vector<aabb3> boxes;
+  std::vector<std::string> names;
+  for (size_t i = 1; i < s.instances.size(); ++i) {  // all but the floor
+    boxes.push_back(InstanceBounds(s, s.instances[i]));
+    names.push_back(s.meshes[s.instances[i].mesh].name);
+  }
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"sphere", "box", "torus", "cylinder", "cone", "teapot"}));
+  // World bounding boxes do not even touch, so neither do the objects.
+  for (size_t i = 0; i < boxes.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const aabb3 &a = boxes[i], &b = boxes[j];
+      const bool apart = a.max.x < b.min.x || b.max.x < a.min.x || a.max.y < b.min.y ||
+                         b.max.y < a.min.y || a.max.z < b.min.z || b.max.z < a.min.z;
+      EXPECT_TRUE(apart) << names[i] << " and " << names[j];
+    }
+  const Instance& teapot = s.instances.back();
+  const Mesh& m = s.meshes[teapot.mesh];
+  EXPECT_EQ(m.TriangleCount(), 4032u);  // Teapot's default tessellation, 8
+  EXPECT_NEAR(boxes.back().min.y, 0.0f, 1e-5f);
+  EXPECT_NEAR(boxes.back().Extent().y, 1.2f, 1e-5f);
+  EXPECT_GT(MaterialOf(s, teapot).power, 0.0f);
+  const aabb3 floor = InstanceBounds(s, s.instances[0]);
+  for (const aabb3& b : boxes)
+    EXPECT_TRUE(floor.Contains({b.min.x, 0.0f, b.min.z}) &&
+                floor.Contains({b.max.x, 0.0f, b.max.z}));
 }
 
 TEST(Builtin, CornellWallsFaceInward) {

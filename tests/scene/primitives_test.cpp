@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "gimbal/math/scalar.hpp"
 
@@ -329,6 +332,227 @@ TEST(Cone, AreaAndVolumeConverge) {
   EXPECT_LT(RelativeError(Volume(m), kPiD * r * r * h / 3.0), 1e-3);
 }
 
+// ---- teapot ----
+
+constexpr float kTeapotDataHeight = 3.15f;  // Newell's data: bottom at 0, knob top at 3.15
+
+// The reference: Bernstein polynomials in double, straight from the control points.
+struct Point3d {
+  double x, y, z;
+};
+Point3d BernsteinPatch(const std::array<point3, 16>& c, double u, double v) {
+  auto basis = [](int k, double t) {
+    const double s = 1.0 - t;
+    const double b[4] = {s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t};
+    return b[k];
+  };
+  double p[3] = {0.0, 0.0, 0.0};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const double w = basis(i, u) * basis(j, v);
+      const point3& q = c[static_cast<size_t>(4 * i + j)];
+      p[0] += w * q.x, p[1] += w * q.y, p[2] += w * q.z;
+    }
+  return {p[0], p[1], p[2]};
+}
+
+double TwiceArea(const Point3d& a, const Point3d& b, const Point3d& c) {
+  const double e[3] = {b.x - a.x, b.y - a.y, b.z - a.z}, f[3] = {c.x - a.x, c.y - a.y, c.z - a.z};
+  return std::hypot(e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2],
+                    e[0] * f[1] - e[1] * f[0]);
+}
+
+// Brute force over every patch's (n + 1)^2 grid: two triangles per quad, dropping those of zero
+// area (to rounding); counts what is kept and dropped, and lists the grid points the kept ones
+// use.
+struct TeapotReference {
+  size_t triangles = 0, dropped = 0;
+  std::vector<point3> points;
+};
+TeapotReference BruteForceTeapot(float size, int n) {
+  TeapotReference r;
+  const double tiny = 1e-12 * size * size;
+  for (int patch = 0; patch < kTeapotPatchCount; ++patch) {
+    const std::array<point3, 16> c = TeapotPatch(patch, size);
+    std::vector<Point3d> grid;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) grid.push_back(BernsteinPatch(c, double(i) / n, double(j) / n));
+    std::vector<bool> used(grid.size(), false);
+    auto at = [&](int i, int j) { return size_t(i * (n + 1) + j); };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (const auto& t :
+             {std::array<size_t, 3>{at(i, j), at(i + 1, j), at(i, j + 1)},
+              std::array<size_t, 3>{at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)}}) {
+          if (TwiceArea(grid[t[0]], grid[t[1]], grid[t[2]]) <= tiny) {
+            ++r.dropped;
+            continue;
+          }
+          ++r.triangles;
+          for (size_t k : t) used[k] = true;
+        }
+    for (size_t k = 0; k < grid.size(); ++k)
+      if (used[k])
+        r.points.push_back({static_cast<float>(grid[k].x), static_cast<float>(grid[k].y),
+                            static_cast<float>(grid[k].z)});
+  }
+  return r;
+}
+
+TEST(Teapot, PatchDataHasTheTeapotsSymmetries) {
+  // Newell's data is symmetric about the spout's plane: every patch has a mirror twin (z to -z)
+  // with its columns reversed. Rim, body, lid and bottom are four copies turned by 90 degrees
+  // about y. Both hold exactly, which checks the table's transcription.
+  auto mirror = [](const point3& p) { return point3(p.x, p.y, -p.z); };
+  for (int p = 0; p < kTeapotPatchCount; ++p) {
+    const std::array<point3, 16> a = TeapotPatch(p, kTeapotDataHeight);
+    int twins = 0;
+    for (int q = 0; q < kTeapotPatchCount; ++q) {
+      const std::array<point3, 16> b = TeapotPatch(q, kTeapotDataHeight);
+      bool same = true;
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) same = same && b[4 * i + j] == mirror(a[4 * i + 3 - j]);
+      twins += same;
+    }
+    EXPECT_EQ(twins, 1) << "patch " << p;
+  }
+  const auto turn = [](const point3& p, float sense) {
+    return point3(sense * p.z, p.y, -sense * p.x);
+  };
+  for (int first : {0, 4, 8, 20, 24, 28}) {
+    SCOPED_TRACE(testing::Message() << "patches " << first << ".." << first + 3);
+    const float sense = TeapotPatch(first + 1, kTeapotDataHeight)[15] ==
+                                turn(TeapotPatch(first, kTeapotDataHeight)[15], 1.0f)
+                            ? 1.0f
+                            : -1.0f;
+    for (int k = 0; k < 4; ++k) {
+      const std::array<point3, 16> a = TeapotPatch(first + k, kTeapotDataHeight);
+      const std::array<point3, 16> b = TeapotPatch(first + (k + 1) % 4, kTeapotDataHeight);
+      for (int c = 0; c < 16; ++c) EXPECT_EQ(b[c], turn(a[c], sense)) << k << " " << c;
+    }
+  }
+  // Extremes of the data: the bottom centre and the knob's top on the y axis.
+  EXPECT_EQ(TeapotPatch(28, kTeapotDataHeight)[0], point3(0.0f, 0.0f, 0.0f));
+  EXPECT_EQ(TeapotPatch(20, kTeapotDataHeight)[0], point3(0.0f, 3.15f, 0.0f));
+}
+
+TEST(Teapot, CountsMatchABruteForceTessellation) {
+  for (int n : {2, 3, 8}) {
+    SCOPED_TRACE(testing::Message() << "Teapot(2, " << n << ")");
+    const Mesh m = Teapot(2.0f, n, 3);
+    ExpectWellFormed(m, 3);
+    EXPECT_EQ(m.name, "teapot");
+    const TeapotReference ref = BruteForceTeapot(2.0f, n);
+    // 32 patches of 2 n^2 triangles; the knob's and the bottom's four patches each have a row
+    // collapsed to a point, which loses one triangle per quad along it.
+    EXPECT_EQ(ref.triangles + ref.dropped, size_t(32 * 2 * n * n));
+    EXPECT_EQ(ref.dropped, size_t(8 * n));
+    EXPECT_EQ(m.TriangleCount(), ref.triangles);
+    // Every patch's grid but the unused corner of each collapsed row.
+    EXPECT_EQ(ref.points.size(), size_t(32 * (n + 1) * (n + 1) - 8));
+    EXPECT_EQ(m.positions.size(), ref.points.size());
+    // Each vertex is a point of the reference (and as many of them), within float rounding.
+    std::vector<bool> matched(ref.points.size(), false);
+    int unmatched = 0;
+    for (const point3& p : m.positions) {
+      bool found = false;
+      for (size_t k = 0; k < ref.points.size() && !found; ++k)
+        if (!matched[k] && Distance(p, ref.points[k]) < 2e-6f) found = matched[k] = true;
+      unmatched += !found;
+    }
+    EXPECT_EQ(unmatched, 0);
+  }
+  EXPECT_EQ(Teapot(1.0f).TriangleCount(), 4032u);  // the default tessellation, 8
+  EXPECT_EQ(Teapot(1.0f).positions.size(), 2584u);
+}
+
+TEST(Teapot, StandsOnTheFloorSizeHighAndMirrorSymmetric) {
+  for (float size : {1.0f, 3.15f, 40.0f}) {
+    SCOPED_TRACE(testing::Message() << "Teapot(" << size << ")");
+    const Mesh m = Teapot(size, 6);
+    const aabb3 b = m.Bounds();
+    EXPECT_NEAR(b.min.y, 0.0f, 1e-6f * size);
+    EXPECT_NEAR(b.max.y, size, 1e-6f * size);
+    // The body's widest circle, radius 2 of 3.15, lies across z; spout and handle are narrower.
+    EXPECT_NEAR(b.max.z, 2.0f / 3.15f * size, 1e-6f * size);
+    EXPECT_NEAR(b.min.z, -2.0f / 3.15f * size, 1e-6f * size);
+    // The spout reaches further out (+x) than the handle (-x), and higher.
+    EXPECT_GT(b.max.x, -b.min.x);
+    const auto farthest = [&](float sense) {
+      return *std::max_element(
+          m.positions.begin(), m.positions.end(),
+          [&](const point3& p, const point3& q) { return sense * p.x < sense * q.x; });
+    };
+    EXPECT_GT(farthest(1.0f).y, 0.7f * size);
+    EXPECT_LT(farthest(-1.0f).y, 0.7f * size);
+    // Every vertex's mirror image across z = 0 is a vertex too, with the mirrored normal.
+    int missing = 0;
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const point3 p = m.positions[v], n = m.normals[v];
+      bool found = false;
+      for (size_t w = 0; w < m.positions.size() && !found; ++w)
+        found = ApproxEqual(m.positions[w], {p.x, p.y, -p.z}, 1e-6f * size) &&
+                ApproxEqual(m.normals[w], {n.x, n.y, -n.z}, 1e-3f);
+      missing += !found;
+    }
+    EXPECT_EQ(missing, 0) << "vertices without a mirror twin";
+  }
+}
+
+TEST(Teapot, NormalsAreUnitFiniteAndFaceOutward) {
+  const float size = 1.5f;
+  const Mesh m = Teapot(size, 8);
+  for (const point3& n : m.normals) {
+    ASSERT_TRUE(IsFinite(n)) << n;
+    EXPECT_NEAR(n.Mag(), 1.0f, 1e-5f);
+  }
+  // Winding agrees with the vertex normals: (b - a) ^ (c - a) along their mean.
+  size_t agree = 0;
+  for (size_t t = 0; t < m.TriangleCount(); ++t) {
+    const uint32_t* i = &m.indices[3 * t];
+    const point3 mean = m.normals[i[0]] + m.normals[i[1]] + m.normals[i[2]];
+    agree += TriangleAt(m, t).Normal() * mean > 0.0f;
+  }
+  EXPECT_EQ(agree, m.TriangleCount());
+  // ... and the normals point outward, checked where the way out is plain: the knob's top is
+  // +y, the bottom's centre -y, the body's widest points +-z; and the surface, nearly closed
+  // (a gap at the lid, the spout's open tip), encloses a positive volume.
+  int top = 0, bottom = 0, widest = 0;
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const point3& p = m.positions[v];
+    if (p == point3(0.0f, size, 0.0f)) {
+      ++top;
+      EXPECT_GT(m.normals[v].y, 0.999f) << v;
+    }
+    if (p == point3(0.0f, 0.0f, 0.0f)) {
+      ++bottom;
+      EXPECT_LT(m.normals[v].y, -0.999f) << v;
+    }
+    if (std::fabs(std::fabs(p.z) - 2.0f / 3.15f * size) < 1e-6f) {
+      ++widest;
+      EXPECT_GT(m.normals[v].z * p.z, 0.999f * std::fabs(p.z)) << v;
+    }
+  }
+  EXPECT_GT(top, 0);
+  EXPECT_GT(bottom, 0);
+  EXPECT_GT(widest, 0);
+  EXPECT_GT(Volume(m), 0.0);
+}
+
+TEST(Teapot, PatchBordersDuplicateVerticesBitForBit) {
+  // Welding equal positions exactly merges as much as welding within a tolerance would.
+  const Mesh m = Teapot(1.0f, 5);
+  std::set<std::tuple<float, float, float>> exact;
+  for (const point3& p : m.positions) exact.insert({p.x, p.y, p.z});
+  std::vector<point3> near;
+  for (const point3& p : m.positions)
+    if (std::none_of(near.begin(), near.end(),
+                     [&](const point3& q) { return Distance(p, q) < 1e-5f; }))
+      near.push_back(p);
+  EXPECT_EQ(exact.size(), near.size());
+  EXPECT_LT(exact.size(), m.positions.size());
+}
+
 TEST(PrimitivesDeathTest, InvalidParametersFailTheCheck) {
   EXPECT_DEATH(Sphere(1.0f, 2, 4), "check failed");
   EXPECT_DEATH(Sphere(1.0f, 8, 1), "check failed");
@@ -340,6 +564,9 @@ TEST(PrimitivesDeathTest, InvalidParametersFailTheCheck) {
   EXPECT_DEATH(Plane(1.0f, -1.0f), "check failed");
   EXPECT_DEATH(Cylinder(1.0f, 1.0f, 2), "check failed");
   EXPECT_DEATH(Cone(1.0f, NAN, 8), "check failed");
+  EXPECT_DEATH(Teapot(0.0f, 8), "check failed");
+  EXPECT_DEATH(Teapot(1.0f, 1), "check failed");
+  EXPECT_DEATH(TeapotPatch(kTeapotPatchCount, 1.0f), "check failed");
 }
 
 }  // namespace

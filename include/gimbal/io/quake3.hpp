@@ -43,7 +43,9 @@ struct Quake3Stats {
 
 // `spec` is "path/level.bsp" or "path/pak.pk3:maps/level.bsp". Textures are looked up (name.tga,
 // then name.jpg) in the map's archive, then in the other .pk3 files of its folder (sorted by
-// name); for a loose .bsp, in the folder above maps/ and its .pk3 files. Throws LoadError for
+// name); for a loose .bsp, in the folder above maps/ and its .pk3 files. A texture that does not
+// decode, sits in a damaged archive entry, is over 8192 texels on a side, or would take the
+// level's decoded textures (with mips) past 1 GiB counts as missing. Throws LoadError for
 // any problem with the input.
 Scene LoadQuake3(const std::string& spec, const Quake3Options& options = {},
                  Quake3Stats* stats = nullptr);

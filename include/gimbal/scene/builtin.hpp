@@ -1,8 +1,10 @@
 // Built-in scenes made from the primitive generators, for tests, demos and benchmarks that need
 // no files on disk.
 //
-//   "showcase"  a floor and several lit primitives, one light of each kind (directional, point,
-//               spot), global ambient, a camera looking slightly down with fovX 60 degrees.
+//   "showcase"  a 12 x 12 floor with a sphere, a box, a torus, a cylinder, a cone and the Utah
+//               teapot (1.2 high, spout toward +x) standing on it apart from one another, one
+//               light of each kind (directional, point, spot), global ambient, a camera looking
+//               slightly down with fovX 60 degrees.
 //   "cornell"   the Cornell box: the classic 555-unit box scaled by 0.01 (5.55 units on a
 //               side), open toward -z, floor at y = 0, red wall on the left (-x), green on the
 //               right (+x), a short and a tall box rotated about 17 degrees, an emissive ceiling

@@ -1,16 +1,18 @@
 // Primitive mesh generators: sphere, box, torus, plane, cylinder and cone, centred on the origin
-// in gimbal's left-handed, Y-up frame.
+// in gimbal's left-handed, Y-up frame, and the Utah teapot standing on y = 0.
 //
 // Every mesh has positions, unit normals, uv0 and indices, and one MeshRange over all its
 // triangles with the given material index. Front faces point outward: each triangle is
 // clockwise seen from outside, so (b - a) ^ (c - a) points away from the solid. The closed
-// shapes (all but Plane) are watertight by position: vertices are duplicated only where a
-// normal or a texture coordinate changes (seams, hard edges, poles), and duplicates carry
-// bit-identical positions. No triangle is degenerate.
+// shapes (all but Plane and Teapot) are watertight by position: vertices are duplicated only
+// where a normal or a texture coordinate changes (seams, hard edges, poles), and duplicates
+// carry bit-identical positions. No triangle is degenerate.
 //
 // Invalid parameters (zero or too few segments, non-positive or non-finite sizes) are
 // programming errors and fail GIMBAL_CHECK.
 #pragma once
+
+#include <array>
 
 #include "gimbal/math/point3.hpp"
 #include "gimbal/scene/scene.hpp"
@@ -50,5 +52,25 @@ Mesh Cylinder(float radius, float height, int segments, int material = 0);
 // one vertex per segment, normal at the segment's centre angle); the base is a flat cap facing
 // -y.
 Mesh Cone(float radius, float height, int segments, int material = 0);
+
+// The Utah teapot, `size` high: Newell's 32 bicubic Bezier patches (rim, body, handle, spout,
+// lid and the usual four bottom patches). It stands on y = 0 with the knob's top at y = size,
+// its body turns about the y axis (widest radius 2/3.15 of size, across z), the spout points
+// toward +x and the handle toward -x, and it is symmetric about z = 0.
+//
+// Each patch is evaluated on a `tessellation` x `tessellation` grid of quads (2..1024; at 1 the
+// spout's tip would vanish, its corners being collinear), two triangles each, with normals from
+// the patch's partial derivatives; where a derivative vanishes (the knob's top, the bottom's
+// centre) the normal is taken just inside the patch. uv is the patch's own (v, u), so every
+// patch maps the full texture square. The zero-area triangles at those two points are dropped:
+// 64 n^2 - 8 n triangles for tessellation n. Patch borders duplicate their vertices (uv differs)
+// with bit-identical positions. Not closed, as in the data: the spout's tip is open, a small gap
+// separates the lid from the rim, and the handle and spout run into the body.
+Mesh Teapot(float size, int tessellation = 8, int material = 0);
+
+// Patch `patch` (0..kTeapotPatchCount-1) of the teapot as 4 x 4 control points, row-major (the
+// row index runs along the patch's u, the column along v), placed and scaled as Teapot(size).
+inline constexpr int kTeapotPatchCount = 32;
+std::array<point3, 16> TeapotPatch(int patch, float size);
 
 }  // namespace gimbal
