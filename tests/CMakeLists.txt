@@ -16,6 +16,8 @@ target_compile_definitions(gimbal_tests PRIVATE GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_
                                                 GLM_ENABLE_EXPERIMENTAL)
 # Real test data, unpacked from Debian packages by scripts/fetch-data (make test runs it).
 target_compile_definitions(gimbal_tests PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+# Reference images (tests/raster/golden/) live beside the tests.
+target_compile_definitions(gimbal_tests PRIVATE GIMBAL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gimbal_warnings(gimbal_tests)
 gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60)
 
