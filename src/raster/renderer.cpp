@@ -56,6 +56,30 @@ bool Finite(const point4& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w);
 }
 
+// A vertex after the divide by w and the viewport: fixed-point position, depth and 1/w. Not ok
+// when w <= 0 or the position is far outside the guard band (such triangles are clipped first;
+// this only rejects what no clipping could fix).
+struct ScreenVertex {
+  int32_t X = 0, Y = 0;
+  float z = 0.0f, invW = 0.0f;
+  bool ok = false;
+};
+
+inline ScreenVertex Project(const point4& p, float halfW, float halfH) {
+  ScreenVertex v;
+  if (!(p.w > 0.0f)) return v;
+  v.invW = 1.0f / p.w;
+  const float sx = (p.x * v.invW + 1.0f) * halfW;
+  const float sy = (1.0f - p.y * v.invW) * halfH;
+  v.z = p.z * v.invW;
+  if (!(std::fabs(sx) <= kGuardPixels * 1.5f && std::fabs(sy) <= kGuardPixels * 1.5f)) return v;
+  // Round to nearest (cvtss2si under the default rounding mode, as lrint).
+  v.X = _mm_cvt_ss2si(_mm_set_ss(sx * float(kSubPixel)));
+  v.Y = _mm_cvt_ss2si(_mm_set_ss(sy * float(kSubPixel)));
+  v.ok = true;
+  return v;
+}
+
 }  // namespace
 
 View MakeView(const Camera& camera, int width, int height) {
@@ -115,8 +139,8 @@ struct Renderer::Impl {
   };
   struct WorkerScratch {
     std::vector<point3> a, b;
-    std::array<float, kTileSize * kTileSize> depth;
-    std::array<uint32_t, kTileSize * kTileSize> id;
+    alignas(16) std::array<float, kTileSize * kTileSize> depth;
+    alignas(16) std::array<uint32_t, kTileSize * kTileSize> id;
     alignas(16) std::array<uint32_t, kTileSize * kTileSize> color;
   };
 
@@ -125,11 +149,12 @@ struct Renderer::Impl {
   void VertexStage(const RenderOptions& options);
   void SetupStage(const RenderOptions& options);
   void SetupChunk(Chunk& chunk, const RenderOptions& options);
-  void Emit(Chunk& chunk, const std::array<point4, 3>& p, const std::array<uint32_t, 3>& index,
-            const LitColor& flat, const RenderOptions& options);
+  void Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
+            const std::array<uint32_t, 3>& index, const LitColor& flat,
+            const RenderOptions& options);
   void ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri, const LitColor& flat,
                    const RenderOptions& options);
-  void RasterTile(int tile, int worker, const RenderOptions& options);
+  void RasterTile(int tile, int worker, const RenderOptions& options, bool scalar);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
@@ -140,6 +165,7 @@ struct Renderer::Impl {
   std::vector<InstanceWork> instances;
   std::vector<VertexTask> vertexTasks;
   std::vector<point4> clip;
+  std::vector<ScreenVertex> screen;  // per vertex, for triangles that need no clipping
   std::vector<Varying> varyings;
   std::vector<int32_t> vertexMaterial;   // -1: not referenced by any triangle
   std::vector<FrameMaterial> materials;  // the scene's, then the default one
@@ -152,6 +178,7 @@ struct Renderer::Impl {
   detail::ShadeEnv env;
   int tilesX = 0, tilesY = 0;
   float guard = 1.0f;  // guard band in units of w
+  float halfW = 0.0f, halfH = 0.0f;
 };
 
 namespace {
@@ -230,7 +257,10 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     }
   }
   clip.resize(vertexCount);
+  screen.resize(vertexCount);
   varyings.resize(vertexCount);
+  halfW = 0.5f * float(options.width);
+  halfH = 0.5f * float(options.height);
 
   // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins).
   vertexMaterial.assign(vertexCount, -1);
@@ -276,6 +306,10 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
     const std::span<const point3> positions(mesh.positions.data() + t.begin, n);
     TransformPoints(positions, std::span<point4>(clip.data() + w.vertexBase + t.begin, n),
                     w.toClip);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t v = w.vertexBase + t.begin + i;
+      screen[v] = Project(clip[v], halfW, halfH);
+    }
     WorkerScratch& s = scratch[size_t(worker)];
     TransformPoints(positions, std::span<point3>(s.a.data(), n), w.toView);
     const bool hasNormals = mesh.normals.size() == mesh.positions.size();
@@ -320,27 +354,21 @@ LitColor Renderer::Impl::FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1,
   return LightPoint(rig, colors, (a.position + b.position + c.position) * (1.0f / 3.0f), normal);
 }
 
-void Renderer::Impl::Emit(Chunk& chunk, const std::array<point4, 3>& p,
+void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
                           const std::array<uint32_t, 3>& index, const LitColor& flat,
                           const RenderOptions& options) {
-  const float halfW = 0.5f * float(options.width), halfH = 0.5f * float(options.height);
-  float sx[3], sy[3], z[3], invW[3];
+  float z[3], invW[3];
   int64_t X[3], Y[3];
   for (int k = 0; k < 3; ++k) {
-    if (!(p[size_t(k)].w > 0.0f)) {
+    const ScreenVertex& v = sv[size_t(k)];
+    if (!v.ok) {
       ++chunk.culled;
       return;
     }
-    invW[k] = 1.0f / p[size_t(k)].w;
-    sx[k] = (p[size_t(k)].x * invW[k] + 1.0f) * halfW;
-    sy[k] = (1.0f - p[size_t(k)].y * invW[k]) * halfH;
-    z[k] = p[size_t(k)].z * invW[k];
-    if (!(std::fabs(sx[k]) <= kGuardPixels * 1.5f && std::fabs(sy[k]) <= kGuardPixels * 1.5f)) {
-      ++chunk.culled;
-      return;
-    }
-    X[k] = std::lrint(sx[k] * float(kSubPixel));
-    Y[k] = std::lrint(sy[k] * float(kSubPixel));
+    X[k] = v.X;
+    Y[k] = v.Y;
+    z[k] = v.z;
+    invW[k] = v.invW;
   }
   const int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
   // area > 0: clockwise on the y-down screen (a front face).
@@ -407,6 +435,7 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<point4, 3>& p,
     t.v[k] = nullptr;
   }
   t.material = chunk.material;
+  t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
   t.flat = flat;
 
   const auto local = static_cast<uint32_t>(chunk.tris.size());
@@ -470,7 +499,9 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& 
   const auto base = static_cast<uint32_t>(chunk.clipped.size());
   for (int k = 0; k < count; ++k) chunk.clipped.push_back(in[k].v);
   for (int k = 1; k + 1 < count; ++k) {
-    Emit(chunk, {in[0].clip, in[k].clip, in[k + 1].clip},
+    Emit(chunk,
+         {Project(in[0].clip, halfW, halfH), Project(in[k].clip, halfW, halfH),
+          Project(in[k + 1].clip, halfW, halfH)},
          {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
           (base + uint32_t(k) + 1) | kClippedVertex},
          flat, options);
@@ -510,7 +541,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
       return c.z < 0.0f || c.z > c.w || std::fabs(c.x) > g * c.w || std::fabs(c.y) > g * c.w;
     };
     if (!needsClip(p[0]) && !needsClip(p[1]) && !needsClip(p[2])) {
-      Emit(chunk, p, index, face, options);
+      Emit(chunk, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face, options);
     } else {
       ClipAndEmit(chunk,
                   {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
@@ -531,7 +562,58 @@ void Renderer::Impl::SetupStage(const RenderOptions& options) {
            [&](int task, int) { SetupChunk(chunks[size_t(task)], options); });
 }
 
-void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options) {
+// Small triangles four pixels at a time: 32-bit edge functions, depth test and id writes across
+// SSE2 lanes, the same comparisons and float operations as the scalar loop below.
+inline void RasterSmallSse2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                            int tileX0, int tileY0, float* depth, uint32_t* ids) {
+  const int gx0 = (x0 - tileX0) & ~3, gx1 = x1 - tileX0;
+  const int xs = tileX0 + gx0;
+  const int64_t sx = int64_t(xs) * kSubPixel + kSubPixel / 2;
+  __m128i lane[3], step4[3];
+  for (int k = 0; k < 3; ++k) {
+    const int32_t s = t.a[k] * kSubPixel;
+    lane[k] = _mm_set_epi32(3 * s, 2 * s, s, 0);
+    step4[k] = _mm_set1_epi32(4 * s);
+  }
+  const __m128i lanes = _mm_set_epi32(3, 2, 1, 0);
+  const __m128i lo = _mm_set1_epi32(x0 - tileX0 - 1), hi = _mm_set1_epi32(x1 - tileX0 + 1);
+  const __m128 zA = _mm_set1_ps(t.zA), refX = _mm_set1_ps(t.refX), half = _mm_set1_ps(0.5f);
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
+  for (int y = y0; y <= y1; ++y) {
+    const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+    __m128i e[3];
+    for (int k = 0; k < 3; ++k)
+      e[k] = _mm_add_epi32(_mm_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy + t.c[k])),
+                           lane[k]);
+    const float dy = (float(y) + 0.5f) - t.refY;
+    const __m128 zRow = _mm_set1_ps(t.z0 + t.zB * dy);
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    for (int gx = gx0; gx <= gx1; gx += 4) {
+      const __m128i gxs = _mm_add_epi32(_mm_set1_epi32(gx), lanes);
+      const __m128i inRange = _mm_and_si128(_mm_cmpgt_epi32(gxs, lo), _mm_cmpgt_epi32(hi, gxs));
+      const __m128i inside = _mm_andnot_si128(
+          _mm_srai_epi32(_mm_or_si128(_mm_or_si128(e[0], e[1]), e[2]), 31), inRange);
+      for (int k = 0; k < 3; ++k) e[k] = _mm_add_epi32(e[k], step4[k]);
+      if (_mm_movemask_ps(_mm_castsi128_ps(inside)) == 0) continue;
+      const __m128 px =
+          _mm_add_ps(_mm_cvtepi32_ps(_mm_add_epi32(gxs, _mm_set1_epi32(tileX0))), half);
+      const __m128 z =
+          _mm_min_ps(_mm_max_ps(_mm_add_ps(zRow, _mm_mul_ps(zA, _mm_sub_ps(px, refX))), zero), one);
+      float* d = depth + row + size_t(gx);
+      uint32_t* i = ids + row + size_t(gx);
+      const __m128 old = _mm_load_ps(d);
+      const __m128i pass = _mm_and_si128(inside, _mm_castps_si128(_mm_cmple_ps(z, old)));
+      const __m128 passF = _mm_castsi128_ps(pass);
+      _mm_store_ps(d, _mm_or_ps(_mm_and_ps(passF, z), _mm_andnot_ps(passF, old)));
+      const __m128i oldId = _mm_load_si128(reinterpret_cast<const __m128i*>(i));
+      _mm_store_si128(reinterpret_cast<__m128i*>(i),
+                      _mm_or_si128(_mm_and_si128(pass, id4), _mm_andnot_si128(pass, oldId)));
+    }
+  }
+}
+
+void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options, bool scalar) {
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
@@ -546,6 +628,10 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
+      if (t.small && !scalar && cover == nullptr) {
+        RasterSmallSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
+        continue;
+      }
       const int64_t sx0 = int64_t(x0) * kSubPixel + kSubPixel / 2;
       const int64_t step0 = int64_t(t.a[0]) * kSubPixel, step1 = int64_t(t.a[1]) * kSubPixel,
                     step2 = int64_t(t.a[2]) * kSubPixel;
@@ -719,7 +805,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   auto run = [&](auto shader) {
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
-      im.RasterTile(tile, worker, o);
+      im.RasterTile(tile, worker, o, scalar);
       if (scalar) {
         im.ShadeTile<S>(tile, worker, o, out, depth);
       } else {
@@ -771,7 +857,7 @@ std::vector<uint16_t> Renderer::Coverage(const Scene& scene, const View& view) {
   im.SetupStage(options_);
   im.coverage = &counts;
   im.pool.Run(im.tilesX * im.tilesY,
-              [&](int tile, int worker) { im.RasterTile(tile, worker, options_); });
+              [&](int tile, int worker) { im.RasterTile(tile, worker, options_, true); });
   im.coverage = nullptr;
   return counts;
 }

@@ -173,8 +173,9 @@ inline Color4x4 Sample4(const Fragment4& q, const Texture& tex, int set, int act
 }
 
 // Surface() across the lanes: `lit` holds the lit diffuse (r, g, b, a) and specular (r, g, b).
-inline Color4x4 Surface4(const Fragment4& q, const ShadeEnv& env, const Color4x4& diffuse,
-                         const __m128 specular[3], int active) {
+__attribute__((always_inline)) inline Color4x4 Surface4(const Fragment4& q, const ShadeEnv& env,
+                                                        const Color4x4& diffuse,
+                                                        const __m128 specular[3], int active) {
   const FrameMaterial& m = *q.f.material;
   if (m.lightmap != nullptr && env.textures) {
     Color4x4 c = m.texture != nullptr ? Sample4(q, *m.texture, 0, active)
@@ -197,7 +198,8 @@ inline Color4x4 Surface4(const Fragment4& q, const ShadeEnv& env, const Color4x4
 }
 
 struct FlatShader4 {
-  static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env, int active) {
+  __attribute__((always_inline)) static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env,
+                                                        int active) {
     const LitColor& lit = q.f.tri->flat;
     const Color4x4 d{_mm_set1_ps(lit.diffuse.r), _mm_set1_ps(lit.diffuse.g),
                      _mm_set1_ps(lit.diffuse.b), _mm_set1_ps(lit.diffuse.a)};
@@ -208,7 +210,8 @@ struct FlatShader4 {
 };
 
 struct GouraudShader4 {
-  static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env, int active) {
+  __attribute__((always_inline)) static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env,
+                                                        int active) {
     const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
     const Color4x4 d{
         q.Mix(a.diffuse.r, b.diffuse.r, c.diffuse.r), q.Mix(a.diffuse.g, b.diffuse.g, c.diffuse.g),
