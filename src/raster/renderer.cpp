@@ -613,6 +613,59 @@ inline void RasterSmallSse2(const TriSetup& t, uint32_t id, int x0, int x1, int 
   }
 }
 
+inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0
+  const int64_t q = n / d;
+  return (n % d != 0 && n < 0) ? q - 1 : q;
+}
+
+// Large triangles row by row: the pixels where all three edge functions are >= 0 form one span,
+// found exactly by solving each edge for x; the span is depth-tested four pixels at a time.
+inline void RasterLargeSse2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                            int tileX0, int tileY0, float* depth, uint32_t* ids) {
+  const __m128i lanes = _mm_set_epi32(3, 2, 1, 0);
+  const __m128 zA = _mm_set1_ps(t.zA), refX = _mm_set1_ps(t.refX), half = _mm_set1_ps(0.5f);
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
+  for (int y = y0; y <= y1; ++y) {
+    const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+    int64_t lo = x0, hi = x1;
+    for (int k = 0; k < 3 && lo <= hi; ++k) {
+      // e(x) = 256 a x + K at pixel x.
+      const int64_t a = t.a[k], K = a * (kSubPixel / 2) + int64_t(t.b[k]) * sy + t.c[k];
+      if (a > 0) {
+        lo = std::max(lo, -FloorDiv(K, a * kSubPixel));
+      } else if (a < 0) {
+        hi = std::min(hi, FloorDiv(K, -a * kSubPixel));
+      } else if (K < 0) {
+        hi = lo - 1;
+      }
+    }
+    if (lo > hi) continue;
+    const float dy = (float(y) + 0.5f) - t.refY;
+    const __m128 zRow = _mm_set1_ps(t.z0 + t.zB * dy);
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    const int l = int(lo) - tileX0, h = int(hi) - tileX0;
+    const __m128i loV = _mm_set1_epi32(l - 1), hiV = _mm_set1_epi32(h + 1);
+    for (int gx = l & ~3; gx <= h; gx += 4) {
+      const __m128i gxs = _mm_add_epi32(_mm_set1_epi32(gx), lanes);
+      const __m128i inside = _mm_and_si128(_mm_cmpgt_epi32(gxs, loV), _mm_cmpgt_epi32(hiV, gxs));
+      const __m128 px =
+          _mm_add_ps(_mm_cvtepi32_ps(_mm_add_epi32(gxs, _mm_set1_epi32(tileX0))), half);
+      const __m128 z =
+          _mm_min_ps(_mm_max_ps(_mm_add_ps(zRow, _mm_mul_ps(zA, _mm_sub_ps(px, refX))), zero), one);
+      float* d = depth + row + size_t(gx);
+      uint32_t* i = ids + row + size_t(gx);
+      const __m128 old = _mm_load_ps(d);
+      const __m128i pass = _mm_and_si128(inside, _mm_castps_si128(_mm_cmple_ps(z, old)));
+      const __m128 passF = _mm_castsi128_ps(pass);
+      _mm_store_ps(d, _mm_or_ps(_mm_and_ps(passF, z), _mm_andnot_ps(passF, old)));
+      const __m128i oldId = _mm_load_si128(reinterpret_cast<const __m128i*>(i));
+      _mm_store_si128(reinterpret_cast<__m128i*>(i),
+                      _mm_or_si128(_mm_and_si128(pass, id4), _mm_andnot_si128(pass, oldId)));
+    }
+  }
+}
+
 void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options, bool scalar) {
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
@@ -628,8 +681,12 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
-      if (t.small && !scalar && cover == nullptr) {
-        RasterSmallSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
+      if (!scalar && cover == nullptr) {
+        if (t.small) {
+          RasterSmallSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
+        } else {
+          RasterLargeSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
+        }
         continue;
       }
       const int64_t sx0 = int64_t(x0) * kSubPixel + kSubPixel / 2;

@@ -7,6 +7,7 @@
 
 #include <emmintrin.h>
 
+#include <bit>
 #include <cstdint>
 
 #include "shaders.hpp"
@@ -114,44 +115,108 @@ inline __m128i BilerpTexels(__m128i t00, __m128i t10, __m128i t01, __m128i t11, 
   return _mm_packus_epi16(out[0], out[1]);
 }
 
-// SampleTexel for four lanes; `active` lanes only (others read texel 0 of level 0).
+// floor() across the lanes (FloorToInt).
+inline __m128i Floor4(__m128 v) {
+  const __m128i t = _mm_cvttps_epi32(v);
+  return _mm_add_epi32(t, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(t), v)));
+}
+
+// MipLevel across the lanes.
+inline __m128i MipLevel4(__m128 rho2, int levels) {
+  const __m128i bits = _mm_castps_si128(rho2);
+  const __m128 exponent =
+      _mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127)));
+  const __m128 mantissa = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(bits, _mm_set1_epi32(0x7FFFFF))),
+                                     _mm_set1_ps(1.0f / 8388608.0f));
+  const __m128 log2Rho2 = _mm_add_ps(exponent, mantissa);
+  __m128i level =
+      _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(0.5f), log2Rho2), _mm_set1_ps(0.5f)));
+  const __m128i top = _mm_set1_epi32(levels - 1);
+  const __m128i over = _mm_cmpgt_epi32(level, top);
+  level = _mm_or_si128(_mm_and_si128(over, top), _mm_andnot_si128(over, level));
+  // rho^2 <= 2 (or NaN), or a single level: level 0.
+  const __m128i magnified = _mm_castps_si128(_mm_cmpgt_ps(rho2, _mm_set1_ps(2.0f)));
+  return levels > 1 ? _mm_and_si128(level, magnified) : _mm_setzero_si128();
+}
+
+// SampleTexel for four lanes; `active` lanes only (the others read texel 0 of level 0).
 inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx, __m128 dvdx,
                             __m128 dudy, __m128 dvdy, int active) {
-  alignas(16) float us[4], vs[4], ux[4], vx[4], uy[4], vy[4];
-  _mm_store_ps(us, u);
-  _mm_store_ps(vs, v);
-  _mm_store_ps(ux, dudx);
-  _mm_store_ps(vx, dvdx);
-  _mm_store_ps(uy, dudy);
-  _mm_store_ps(vy, dvdy);
+  const int levels = static_cast<int>(tex.levels.size());
+  const __m128 w0 = _mm_set1_ps(float(tex.levels[0].width));
+  const __m128 h0 = _mm_set1_ps(float(tex.levels[0].height));
+  auto square = [](__m128 a) { return _mm_mul_ps(a, a); };
+  const __m128 rx = _mm_add_ps(square(_mm_mul_ps(dudx, w0)), square(_mm_mul_ps(dvdx, h0)));
+  const __m128 ry = _mm_add_ps(square(_mm_mul_ps(dudy, w0)), square(_mm_mul_ps(dvdy, h0)));
+  // std::max(rx, ry) is rx < ry ? ry : rx; _mm_max_ps(ry, rx) returns rx when unordered.
+  alignas(16) int32_t level[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(level), MipLevel4(_mm_max_ps(ry, rx), levels));
+
   alignas(16) uint32_t t00[4], t10[4], t01[4], t11[4];
   alignas(16) int32_t ax[4], ay[4];
-  const int levels = static_cast<int>(tex.levels.size());
-  const float w0 = float(tex.levels[0].width), h0 = float(tex.levels[0].height);
-  constexpr float kLimit = 4194304.0f;
-  for (int i = 0; i < 4; ++i) {
-    if ((active & (1 << i)) == 0) {
-      t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
-      ax[i] = ay[i] = 0;
-      continue;
+  int first = 0;
+  while (first < 3 && (active & (1 << first)) == 0) ++first;
+  bool sameLevel = true;
+  for (int i = 0; i < 4; ++i)
+    if ((active & (1 << i)) != 0 && level[i] != level[first]) sameLevel = false;
+  const Texture::Level& l0 = tex.levels[size_t(level[first])];
+  const bool pow2 = (l0.width & (l0.width - 1)) == 0 && (l0.height & (l0.height - 1)) == 0;
+  const __m128 limit = _mm_set1_ps(kTexelLimit), negLimit = _mm_set1_ps(-kTexelLimit);
+  auto texelCoord = [&](__m128 c, float n) {
+    const __m128 x = _mm_sub_ps(_mm_mul_ps(c, _mm_set1_ps(n)), _mm_set1_ps(0.5f));
+    return Floor4(_mm_mul_ps(_mm_min_ps(_mm_max_ps(x, negLimit), limit), _mm_set1_ps(256.0f)));
+  };
+  if (sameLevel && pow2 && tex.wrapU == WrapMode::Repeat && tex.wrapV == WrapMode::Repeat) {
+    // The common case: one level, repeating power-of-two texture: addresses across the lanes.
+    const __m128i fx = texelCoord(u, float(l0.width)), fy = texelCoord(v, float(l0.height));
+    const __m128i mask8 = _mm_set1_epi32(0xFF), one = _mm_set1_epi32(1);
+    _mm_store_si128(reinterpret_cast<__m128i*>(ax), _mm_and_si128(fx, mask8));
+    _mm_store_si128(reinterpret_cast<__m128i*>(ay), _mm_and_si128(fy, mask8));
+    const __m128i x0 = _mm_srai_epi32(fx, 8), y0 = _mm_srai_epi32(fy, 8);
+    const __m128i wm = _mm_set1_epi32(l0.width - 1), hm = _mm_set1_epi32(l0.height - 1);
+    const __m128i xa = _mm_and_si128(x0, wm), xb = _mm_and_si128(_mm_add_epi32(x0, one), wm);
+    const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
+    const __m128i ya = _mm_sll_epi32(_mm_and_si128(y0, hm), shift);
+    const __m128i yb = _mm_sll_epi32(_mm_and_si128(_mm_add_epi32(y0, one), hm), shift);
+    alignas(16) int32_t i00[4], i10[4], i01[4], i11[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(ya, xa));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(ya, xb));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(yb, xa));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(yb, xb));
+    const uint32_t* texels = l0.texels.data();
+    for (int i = 0; i < 4; ++i) {
+      t00[i] = texels[i00[i]];
+      t10[i] = texels[i10[i]];
+      t01[i] = texels[i01[i]];
+      t11[i] = texels[i11[i]];
     }
-    const float rx = (ux[i] * w0) * (ux[i] * w0) + (vx[i] * h0) * (vx[i] * h0);
-    const float ry = (uy[i] * w0) * (uy[i] * w0) + (vy[i] * h0) * (vy[i] * h0);
-    const Texture::Level& l = tex.levels[size_t(MipLevel(std::max(rx, ry), levels))];
-    const float x = std::clamp(us[i] * float(l.width) - 0.5f, -kLimit, kLimit);
-    const float y = std::clamp(vs[i] * float(l.height) - 0.5f, -kLimit, kLimit);
-    const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
-    const int x0 = fx >> 8, y0 = fy >> 8;
-    ax[i] = fx & 0xFF;
-    ay[i] = fy & 0xFF;
-    const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
-    const int ya = WrapCoord(y0, l.height, tex.wrapV), yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
-    const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
-    const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
-    t00[i] = row0[xa];
-    t10[i] = row0[xb];
-    t01[i] = row1[xa];
-    t11[i] = row1[xb];
+  } else {
+    alignas(16) float us[4], vs[4];
+    _mm_store_ps(us, u);
+    _mm_store_ps(vs, v);
+    for (int i = 0; i < 4; ++i) {
+      if ((active & (1 << i)) == 0) {
+        t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
+        ax[i] = ay[i] = 0;
+        continue;
+      }
+      const Texture::Level& l = tex.levels[size_t(level[i])];
+      const float x = ClampTexelCoord(us[i] * float(l.width) - 0.5f);
+      const float y = ClampTexelCoord(vs[i] * float(l.height) - 0.5f);
+      const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
+      const int x0 = fx >> 8, y0 = fy >> 8;
+      ax[i] = fx & 0xFF;
+      ay[i] = fy & 0xFF;
+      const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
+      const int ya = WrapCoord(y0, l.height, tex.wrapV),
+                yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
+      const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
+      const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
+      t00[i] = row0[xa];
+      t10[i] = row0[xb];
+      t01[i] = row1[xa];
+      t11[i] = row1[xb];
+    }
   }
   auto load = [](const auto* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
   return BilerpTexels(load(t00), load(t10), load(t01), load(t11), load(ax), load(ay));

@@ -39,6 +39,13 @@ inline int FloorToInt(float v) {
   return t - (float(t) > v ? 1 : 0);
 }
 
+// Texel coordinates beyond +-2^22 are pulled into range, where any value is as good as another,
+// and NaN goes to the lower limit (as SSE2's max/min order does).
+inline constexpr float kTexelLimit = 4194304.0f;
+inline float ClampTexelCoord(float x) {
+  return x > -kTexelLimit ? (x < kTexelLimit ? x : kTexelLimit) : -kTexelLimit;
+}
+
 // a + (b - a) * f / 256 per byte, f in [0, 256].
 inline uint32_t LerpTexel(uint32_t a, uint32_t b, uint32_t f) {
   const uint32_t g = 256 - f;
@@ -68,11 +75,9 @@ inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, fl
   const float rx = (dudx * w0) * (dudx * w0) + (dvdx * h0) * (dvdx * h0);
   const float ry = (dudy * w0) * (dudy * w0) + (dvdy * h0) * (dvdy * h0);
   const Texture::Level& l = tex.levels[size_t(MipLevel(std::max(rx, ry), levels))];
-  // Texel space with 8 fractional bits; coordinates beyond +-2^22 texels (or NaN) are pulled
-  // into range, where any value is as good as another.
-  constexpr float kLimit = 4194304.0f;
-  const float x = std::clamp(u * float(l.width) - 0.5f, -kLimit, kLimit);
-  const float y = std::clamp(v * float(l.height) - 0.5f, -kLimit, kLimit);
+  // Texel space with 8 fractional bits.
+  const float x = ClampTexelCoord(u * float(l.width) - 0.5f);
+  const float y = ClampTexelCoord(v * float(l.height) - 0.5f);
   const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
   const int x0 = fx >> 8, y0 = fy >> 8;
   const auto ax = uint32_t(fx & 0xFF), ay = uint32_t(fy & 0xFF);

@@ -249,36 +249,46 @@ TEST(Renderer, FillRuleOnEdgesThroughPixelCentres) {
     return point3(float((sx / (kW / 2.0) - 1.0) * d), float((1.0 - sy / (kH / 2.0)) * d / yScale),
                   d);
   };
-  const int n = 10, cell = 6;
-  const double x0 = 30.5, y0 = 20.5;
-  for (int flip = 0; flip < 2; ++flip) {
-    Mesh grid;
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) grid.positions.push_back(at(x0 + i * cell, y0 + j * cell));
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), e = c + 1;
-        if ((i + j + flip) % 2 == 0) {
-          grid.indices.insert(grid.indices.end(), {a, b, e, a, e, c});
-        } else {
-          grid.indices.insert(grid.indices.end(), {a, b, c, b, e, c});
+  const double x0 = 30.5, y0 = 10.5;
+  // Small cells, and one big cell whose triangles take the large-triangle raster path.
+  for (const auto& [n, cell] : {std::pair{10, 6}, std::pair{1, 100}})
+    for (int flip = 0; flip < 2; ++flip) {
+      Mesh grid;
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) grid.positions.push_back(at(x0 + i * cell, y0 + j * cell));
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1),
+                         e = c + 1;
+          if ((i + j + flip) % 2 == 0) {
+            grid.indices.insert(grid.indices.end(), {a, b, e, a, e, c});
+          } else {
+            grid.indices.insert(grid.indices.end(), {a, b, c, b, e, c});
+          }
         }
-      }
-    Scene s;
-    s.meshes.push_back(grid);
-    s.instances.push_back({0, matrix4::Identity});
-    RenderOptions o = Options(Shading::Gouraud);
-    o.cull = CullMode::None;
-    const auto cover = Renderer(o).Coverage(s, MakeView(FrontCamera(), kW, kH));
-    // Covered: centres x in [x0, x0 + n * cell), y likewise (left and top edges in, right and
-    // bottom out).
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x) {
-        const bool inside =
-            x + 0.5 >= x0 && x + 0.5 < x0 + n * cell && y + 0.5 >= y0 && y + 0.5 < y0 + n * cell;
-        ASSERT_EQ(cover[size_t(y) * kW + size_t(x)], inside ? 1 : 0) << x << "," << y;
-      }
-  }
+      Scene s;
+      s.meshes.push_back(grid);
+      s.instances.push_back({0, matrix4::Identity});
+      RenderOptions o = Options(Shading::Gouraud);
+      o.cull = CullMode::None;
+      const auto cover = Renderer(o).Coverage(s, MakeView(FrontCamera(), kW, kH));
+      // And drawn (the tile stage's own raster paths): white where covered.
+      Material white;
+      white.emissive = color4(1, 1, 1, 1);
+      s.materials.push_back(white);
+      s.meshes[0].ranges = {{0, uint32_t(s.meshes[0].indices.size()), 0}};
+      Image img;
+      Renderer(o).Render(s, MakeView(FrontCamera(), kW, kH), img);
+      // Covered: centres x in [x0, x0 + n * cell), y likewise (left and top edges in, right and
+      // bottom out).
+      for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+          const bool inside =
+              x + 0.5 >= x0 && x + 0.5 < x0 + n * cell && y + 0.5 >= y0 && y + 0.5 < y0 + n * cell;
+          ASSERT_EQ(cover[size_t(y) * kW + size_t(x)], inside ? 1 : 0) << x << "," << y;
+          ASSERT_EQ(Channel(img.At(x, y), 0), inside ? 255 : 0) << x << "," << y;
+        }
+    }
 }
 
 TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
@@ -494,33 +504,35 @@ TEST(Renderer, SameImageForAnyThreadCount) {
 TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
   // The showcase (textured floor, every light kind) and a textured quad at a slant, in every
   // shading model: the SSE2 tile stage and the scalar reference write the same pixels.
-  Scene s = MakeBuiltinScene("showcase");
-  Texture checker;
-  checker.levels.resize(1);
-  checker.levels[0].width = 8;
-  checker.levels[0].height = 4;
-  for (uint32_t i = 0; i < 32; ++i)
-    checker.levels[0].texels.push_back(0xFF000000u | (i * 0x0705F3u));
-  checker.BuildMips();
-  s.textures.push_back(checker);
-  for (size_t i = 0; i < s.materials.size(); ++i) {
-    s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 1;
-    if (i % 2 == 1) s.materials[i].lightmap = s.materials[i].diffuseTexture;  // as in levels
-  }
-  for (Mesh& m : s.meshes) m.uv1 = m.uv0;
-  for (Shading sh :
-       {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
-    RenderOptions o = Options(sh, 2);
-    o.width = 301;
-    o.height = 163;
-    const View v = MakeView(s.cameras.front(), o.width, o.height);
-    Image simd, scalar;
-    ImageF depthSimd, depthScalar;
-    Renderer(o).Render(s, v, simd, &depthSimd);
-    o.scalarReference = true;
-    Renderer(o).Render(s, v, scalar, &depthScalar);
-    ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh);
-    ASSERT_EQ(depthSimd.data, depthScalar.data);
+  for (const char* name : {"showcase", "cornell"}) {
+    Scene s = MakeBuiltinScene(name);
+    Texture checker;
+    checker.levels.resize(1);
+    checker.levels[0].width = 8;
+    checker.levels[0].height = 4;
+    for (uint32_t i = 0; i < 32; ++i)
+      checker.levels[0].texels.push_back(0xFF000000u | (i * 0x0705F3u));
+    checker.BuildMips();
+    s.textures.push_back(checker);
+    for (size_t i = 0; i < s.materials.size(); ++i) {
+      s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 1;
+      if (i % 2 == 1) s.materials[i].lightmap = s.materials[i].diffuseTexture;  // as in levels
+    }
+    for (Mesh& m : s.meshes) m.uv1 = m.uv0;
+    for (Shading sh :
+         {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
+      RenderOptions o = Options(sh, 2);
+      o.width = 301;
+      o.height = 163;
+      const View v = MakeView(s.cameras.front(), o.width, o.height);
+      Image simd, scalar;
+      ImageF depthSimd, depthScalar;
+      Renderer(o).Render(s, v, simd, &depthSimd);
+      o.scalarReference = true;
+      Renderer(o).Render(s, v, scalar, &depthScalar);
+      ASSERT_EQ(simd.pixels, scalar.pixels) << name << ", shading " << int(sh);
+      ASSERT_EQ(depthSimd.data, depthScalar.data);
+    }
   }
 }
 
