@@ -160,36 +160,50 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
   for (int i = 0; i < 4; ++i)
     if ((active & (1 << i)) != 0 && level[i] != level[first]) sameLevel = false;
   const Texture::Level& l0 = tex.levels[size_t(level[first])];
-  const bool pow2 = (l0.width & (l0.width - 1)) == 0 && (l0.height & (l0.height - 1)) == 0;
+  // Addresses across the lanes need a power-of-two row length (a shift) and, per axis, repeat
+  // over a power of two (a mask) or clamp.
+  auto simdAxis = [](WrapMode mode, int n) {
+    return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
+  };
+  const bool simdAddress = sameLevel && (l0.width & (l0.width - 1)) == 0 &&
+                           simdAxis(tex.wrapU, l0.width) && simdAxis(tex.wrapV, l0.height);
   const __m128 limit = _mm_set1_ps(kTexelLimit), negLimit = _mm_set1_ps(-kTexelLimit);
   auto texelCoord = [&](__m128 c, float n) {
     const __m128 x = _mm_sub_ps(_mm_mul_ps(c, _mm_set1_ps(n)), _mm_set1_ps(0.5f));
     return Floor4(_mm_mul_ps(_mm_min_ps(_mm_max_ps(x, negLimit), limit), _mm_set1_ps(256.0f)));
   };
-  if (sameLevel && pow2 && tex.wrapU == WrapMode::Repeat && tex.wrapV == WrapMode::Repeat) {
-    // The common case: one level, repeating power-of-two texture: addresses across the lanes.
+  if (simdAddress) {
+    // The common case (one level for all lanes): addresses across the lanes, WrapCoord's
+    // arithmetic.
     const __m128i fx = texelCoord(u, float(l0.width)), fy = texelCoord(v, float(l0.height));
     const __m128i mask8 = _mm_set1_epi32(0xFF), one = _mm_set1_epi32(1);
-    _mm_store_si128(reinterpret_cast<__m128i*>(ax), _mm_and_si128(fx, mask8));
-    _mm_store_si128(reinterpret_cast<__m128i*>(ay), _mm_and_si128(fy, mask8));
     const __m128i x0 = _mm_srai_epi32(fx, 8), y0 = _mm_srai_epi32(fy, 8);
-    const __m128i wm = _mm_set1_epi32(l0.width - 1), hm = _mm_set1_epi32(l0.height - 1);
-    const __m128i xa = _mm_and_si128(x0, wm), xb = _mm_and_si128(_mm_add_epi32(x0, one), wm);
+    auto wrap = [&](__m128i i, WrapMode mode, int n) {
+      const __m128i top = _mm_set1_epi32(n - 1);
+      if (mode == WrapMode::Repeat) return _mm_and_si128(i, top);
+      const __m128i low = _mm_cmpgt_epi32(_mm_setzero_si128(), i);  // i < 0
+      i = _mm_andnot_si128(low, i);
+      const __m128i high = _mm_cmpgt_epi32(i, top);
+      return _mm_or_si128(_mm_and_si128(high, top), _mm_andnot_si128(high, i));
+    };
+    const __m128i xa = wrap(x0, tex.wrapU, l0.width);
+    const __m128i xb = wrap(_mm_add_epi32(x0, one), tex.wrapU, l0.width);
     const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
-    const __m128i ya = _mm_sll_epi32(_mm_and_si128(y0, hm), shift);
-    const __m128i yb = _mm_sll_epi32(_mm_and_si128(_mm_add_epi32(y0, one), hm), shift);
+    const __m128i ya = _mm_sll_epi32(wrap(y0, tex.wrapV, l0.height), shift);
+    const __m128i yb = _mm_sll_epi32(wrap(_mm_add_epi32(y0, one), tex.wrapV, l0.height), shift);
     alignas(16) int32_t i00[4], i10[4], i01[4], i11[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(ya, xa));
     _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(ya, xb));
     _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(yb, xa));
     _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(yb, xb));
-    const uint32_t* texels = l0.texels.data();
-    for (int i = 0; i < 4; ++i) {
-      t00[i] = texels[i00[i]];
-      t10[i] = texels[i10[i]];
-      t01[i] = texels[i01[i]];
-      t11[i] = texels[i11[i]];
-    }
+    // Gathered straight into registers (scalar stores then a vector load would stall on store
+    // forwarding).
+    const auto* tx = reinterpret_cast<const int*>(l0.texels.data());
+    auto gather = [&](const int32_t* i) {
+      return _mm_set_epi32(tx[i[3]], tx[i[2]], tx[i[1]], tx[i[0]]);
+    };
+    const __m128i weightX = _mm_and_si128(fx, mask8), weightY = _mm_and_si128(fy, mask8);
+    return BilerpTexels(gather(i00), gather(i10), gather(i01), gather(i11), weightX, weightY);
   } else {
     alignas(16) float us[4], vs[4];
     _mm_store_ps(us, u);

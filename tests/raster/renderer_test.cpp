@@ -514,11 +514,17 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       checker.levels[0].texels.push_back(0xFF000000u | (i * 0x0705F3u));
     checker.BuildMips();
     s.textures.push_back(checker);
+    Texture clamped = checker;  // lightmaps clamp, as Quake III's do
+    clamped.wrapU = clamped.wrapV = WrapMode::Clamp;
+    s.textures.push_back(clamped);
     for (size_t i = 0; i < s.materials.size(); ++i) {
-      s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 1;
-      if (i % 2 == 1) s.materials[i].lightmap = s.materials[i].diffuseTexture;  // as in levels
+      s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 2;
+      if (i % 2 == 1) s.materials[i].lightmap = static_cast<int>(s.textures.size()) - 1;
     }
-    for (Mesh& m : s.meshes) m.uv1 = m.uv0;
+    for (Mesh& m : s.meshes) {
+      m.uv1 = m.uv0;
+      for (uv2& uv : m.uv1) uv = {uv.u * 1.7f - 0.3f, uv.v * 1.3f - 0.2f};  // beyond the edges
+    }
     for (Shading sh :
          {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
       RenderOptions o = Options(sh, 2);
