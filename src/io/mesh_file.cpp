@@ -145,6 +145,11 @@ Material ConvertMaterial(const aiScene& ai, const aiMaterial& m,
   if (m.Get(AI_MATKEY_SHININESS, v) == AI_SUCCESS && std::isfinite(v)) {
     out.power = std::max(0.0f, float(v));
   }
+  if (m.Get(AI_MATKEY_SHININESS_STRENGTH, v) == AI_SUCCESS && std::isfinite(v) && v >= 0) {
+    const float k = float(v);
+    out.specular = color4(out.specular.r * k, out.specular.g * k, out.specular.b * k, 1.0f);
+  }
+  if (out.power <= 0.0f) out.specular = color4(0.0f, 0.0f, 0.0f, 1.0f);
   if (m.Get(AI_MATKEY_OPACITY, v) == AI_SUCCESS && std::isfinite(v)) {
     out.diffuse.a = std::clamp(float(v), 0.0f, 1.0f);
   }

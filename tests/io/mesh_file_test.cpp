@@ -260,7 +260,7 @@ TEST(MeshFile, MaterialTextureAndFlippedUv) {
   WritePng(dir.Path("tex.png"), img);
   dir.Write("m.mtl",
             "newmtl shiny\nKd 0.25 0.5 0.75\nKa 0.1 0.2 0.3\nKs 1 1 1\nKe 0 0.5 0\nNs 32\n"
-            "d 0.5\nmap_Kd tex.png\nnewmtl lost\nKd 1 1 1\nmap_Kd nowhere.png\n");
+            "d 0.5\nmap_Kd tex.png\nnewmtl lost\nKd 1 1 1\nKs 1 1 1\nNs 0\nmap_Kd nowhere.png\n");
   const std::string obj =
       "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 1\nvt 1 1\nvt 0 0\nusemtl shiny\n"
       "f 1/1 2/2 3/3\nv 0 0 1\nv 1 0 1\nv 0 1 1\nusemtl lost\nf 4 5 6\n";
@@ -292,6 +292,9 @@ TEST(MeshFile, MaterialTextureAndFlippedUv) {
   EXPECT_FLOAT_EQ(shiny->specular.r, 1.0f);
   EXPECT_FLOAT_EQ(shiny->emissive.g, 0.5f);
   EXPECT_FLOAT_EQ(shiny->power, 32.0f);
+  // Shininess 0 means no highlight: the specular goes black (D3D would light N.H^0 = 1).
+  EXPECT_EQ(lost->power, 0.0f);
+  EXPECT_EQ(lost->specular.r, 0.0f);
   // The textured mesh: file v = 1 (the image's top) becomes v' = 0 (gimbal's top row).
   bool checked = false;
   for (const Mesh& m : s.meshes) {

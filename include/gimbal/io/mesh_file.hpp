@@ -23,6 +23,11 @@
 // store the top row first, so v' = 1 - v. The first two UV sets fill uv0 and uv1, the first
 // vertex colour set fills colors.
 //
+// Materials: diffuse, ambient, specular and emissive colours, shininess as the power, opacity as
+// the diffuse alpha. The specular colour is scaled by the shininess strength when the file has
+// one, and a shininess of 0 (no highlight, in OBJ, 3DS and the formats Assimp maps the same way)
+// gives a black specular: Direct3D would raise N.H to the power 0 and light every pixel fully.
+//
 // Normals: meshes without normals (with generateNormals) get angle-weighted vertex normals
 // computed here. Faces around a shared position only smooth together when their normals are
 // within creaseAngleDegrees, so a cube's 90-degree edges stay hard (24 distinct normals) while
