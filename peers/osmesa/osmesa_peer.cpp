@@ -119,6 +119,7 @@ struct OsmesaRenderer::Impl {
     float ambient[4], diffuse[4], specular[4], emission[4];
     float shininess = 0.0f;
     bool lit = true;
+    bool alphaTest = false;             // GL_ALPHA_TEST, GL_GEQUAL 0.5 (Material::alphaTest)
     GLuint texture0 = 0, texture1 = 0;  // 0: unit off
   };
   struct GpuInstance {
@@ -138,6 +139,7 @@ struct OsmesaRenderer::Impl {
 
   // Texture units' current state, to skip redundant changes within a frame.
   bool lightingOn = true;
+  bool alphaTestOn = false;
   GLuint bound0 = 0, bound1 = 0;
 
   void MakeCurrent() const {
@@ -168,6 +170,7 @@ struct OsmesaRenderer::Impl {
 
   void InitState() {
     glViewport(0, 0, width, height);
+    glAlphaFunc(GL_GEQUAL, 0.5f);
     glDisable(GL_DITHER);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
@@ -239,6 +242,7 @@ struct OsmesaRenderer::Impl {
     g.texture0 = texture(m.diffuseTexture, "diffuseTexture");
     g.texture1 = texture(m.lightmap, "lightmap");
     g.lit = m.lightmap < 0;
+    g.alphaTest = m.alphaTest && m.diffuseTexture >= 0;
     return g;
   }
 
@@ -342,6 +346,14 @@ struct OsmesaRenderer::Impl {
       glColor4f(1.0f, 1.0f, 1.0f, 1.0f);
     }
     lightingOn = m.lit;
+    if (m.alphaTest != alphaTestOn) {
+      if (m.alphaTest) {
+        glEnable(GL_ALPHA_TEST);
+      } else {
+        glDisable(GL_ALPHA_TEST);
+      }
+      alphaTestOn = m.alphaTest;
+    }
     BindUnit(GL_TEXTURE0, m.texture0, bound0);
     BindUnit(GL_TEXTURE1, m.texture1, bound1);
   }

@@ -45,6 +45,7 @@
 // - Lightmapped materials (lightmap >= 0, Quake III levels): lighting off, colour white; unit 0
 //   = the diffuse texture (or white without one), unit 1 = the lightmap with uv1, both
 //   GL_MODULATE. The overbright factor is already in the lightmap texels (LoadQuake3).
+// - Cut-outs (Material::alphaTest): GL_ALPHA_TEST with GL_GEQUAL 0.5, D3D's ALPHAREF 128.
 // - Flat (MesaView::flat): GL_FLAT with the first-vertex provoking convention, which is D3D's
 //   D3DSHADE_FLAT: the triangle takes the colour its first vertex got from Gouraud lighting
 //   with that vertex's normal. That is not gimbal's flat shading (lit once with the face

@@ -558,6 +558,7 @@ class Loader {
       scene_.textures.push_back(std::move(t));
     }
     std::map<int, int> textureOf;  // BSP texture index -> Scene texture index
+    std::map<int, bool> cutOut;    // Scene texture index -> holds texels with alpha < 128
     for (const auto& [tex, lmIndex] : materialKeys_) {
       auto it = textureOf.find(tex);
       if (it == textureOf.end()) {
@@ -574,6 +575,15 @@ class Loader {
           index = Checker();
         }
         it = textureOf.emplace(tex, index).first;
+        bool holes = false;
+        if (t || index != checker_) {
+          for (const uint32_t texel : scene_.textures[static_cast<size_t>(index)].levels[0].texels)
+            if ((texel >> 24) < 128) {
+              holes = true;
+              break;
+            }
+        }
+        cutOut[index] = holes;
       }
       Material m;
       m.name = textureNames_[static_cast<size_t>(tex)];
@@ -581,6 +591,9 @@ class Loader {
       m.diffuse = m.ambient = color4::White;  // the texture and lightmap carry the colour
       m.diffuseTexture = it->second;
       m.lightmap = lmIndex;
+      // Textures with transparent texels are drawn as cut-outs (grates, banners, foliage): the
+      // game's shaders mostly alpha-test them; gimbal does not read the shader scripts.
+      m.alphaTest = cutOut[it->second];
       scene_.materials.push_back(std::move(m));
     }
   }

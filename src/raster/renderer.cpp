@@ -210,6 +210,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.texture = texture(m.diffuseTexture);
     f.lightmap = texture(m.lightmap);
     f.vertexDiffuse = false;
+    f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
   }
 
   // Instances, their vertex ranges in the frame arrays, and the setup chunks.
@@ -681,7 +682,8 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
-      if (!scalar && cover == nullptr) {
+      const FrameMaterial& material = materials[size_t(t.material)];
+      if (!scalar && cover == nullptr && !material.alphaTest) {
         if (t.small) {
           RasterSmallSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
         } else {
@@ -692,6 +694,10 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const int64_t sx0 = int64_t(x0) * kSubPixel + kSubPixel / 2;
       const int64_t step0 = int64_t(t.a[0]) * kSubPixel, step1 = int64_t(t.a[1]) * kSubPixel,
                     step2 = int64_t(t.a[2]) * kSubPixel;
+      // Cut-out materials sample their texture's alpha here, before the depth test.
+      detail::Fragment cut{};
+      const bool alphaTest = material.alphaTest && cover == nullptr;
+      if (alphaTest) cut.Begin(t, material);
       for (int y = y0; y <= y1; ++y) {
         const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
         int64_t e0 = t.a[0] * sx0 + t.b[0] * sy + t.c[0];
@@ -708,6 +714,10 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
           }
           const float z = std::clamp(zRow + t.zA * ((float(x) + 0.5f) - t.refX), 0.0f, 1.0f);
           float& d = s.depth[size_t(row + x)];
+          if (alphaTest && z <= d) {
+            cut.At(x, y);
+            if (!(cut.Sample(*material.texture, 0).a >= 0.5f)) continue;
+          }
           if (z <= d) {
             d = z;
             s.id[size_t(row + x)] = id;

@@ -463,6 +463,40 @@ TEST(Renderer, TexturesArePerspectiveCorrect) {
   }
 }
 
+TEST(Renderer, CutOutTexturesDropTransparentTexelsBeforeTheDepthTest) {
+  // A near quad whose texture is transparent on its left half, over a far green quad: the left
+  // shows the far quad through the holes, the right the near quad.
+  Texture t;
+  t.levels.resize(1);
+  t.levels[0].width = 2;
+  t.levels[0].height = 1;
+  t.levels[0].texels = {0x000000FFu, 0xFFFFFFFFu};  // transparent red, opaque white
+  t.wrapU = t.wrapV = WrapMode::Clamp;
+  t.BuildMips();
+  Material cut, green;
+  cut.emissive = color4(1, 1, 1, 1);
+  cut.diffuseTexture = 0;
+  cut.alphaTest = true;
+  green.emissive = color4(0, 1, 0, 1);
+  Scene s;
+  s.textures.push_back(t);
+  s.materials = {cut, green};
+  s.meshes.push_back(Plane(8, 8, 1, 1, 0));  // spans the view: u = 0 at the left edge
+  s.meshes.push_back(Plane(60, 60, 1, 1, 1));
+  const matrix4 face = matrix4::XRot(-kPi / 2.0f);
+  s.instances.push_back({0, face * matrix4::Translation(point3(0, 0, 4))});
+  s.instances.push_back({1, face * matrix4::Translation(point3(0, 0, 9))});
+  s.ambient = color4(0, 0, 0, 1);
+  for (bool reference : {false, true}) {
+    RenderOptions o = Options(Shading::Gouraud);
+    o.scalarReference = reference;
+    Image img;
+    Renderer(o).Render(s, MakeView(FrontCamera(), kW, kH), img);
+    ExpectPixel(img.At(kW / 8, kH / 2), 0, 1, 0);       // through the hole
+    ExpectPixel(img.At(kW - kW / 8, kH / 2), 1, 1, 1);  // the opaque texel
+  }
+}
+
 TEST(Renderer, ImageOrientationMatchesTheWorld) {
   Material white;
   white.emissive = color4(1, 1, 1, 1);

@@ -46,6 +46,9 @@ struct Material {
   float power = 0.0f;       // specular exponent
   int diffuseTexture = -1;  // index into Scene::textures, -1 for none
   int lightmap = -1;        // index into Scene::textures, sampled with the second UV set
+  // Cut-out texture (D3DRS_ALPHATESTENABLE with ALPHAREF 128, GREATEREQUAL): pixels whose
+  // diffuse texel alpha is below one half are not drawn at all.
+  bool alphaTest = false;
   bool mirror = false;      // ray tracer: perfect reflection
   float reflectivity = 0.0f;
   bool transparent = false;  // ray tracer: refraction with `ior`
