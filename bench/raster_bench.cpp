@@ -108,33 +108,19 @@ Case& Trivial() {
   return c;
 }
 
-void BunnyGimbal(benchmark::State& state) {
-  Case& c = Bunny();
-  for (auto _ : state) c.DrawGimbal();
+// Frames of one case through one renderer, with the triangle rate.
+template <Case& (*Get)(), bool Gimbal>
+void Draw(benchmark::State& state) {
+  Case& c = Get();
+  for (auto _ : state) {
+    if constexpr (Gimbal) {
+      c.DrawGimbal();
+    } else {
+      c.DrawMesa();
+    }
+  }
   state.counters["Mtris/s"] = benchmark::Counter(double(c.scene.TriangleCount()) * 1e-6,
                                                  benchmark::Counter::kIsIterationInvariantRate);
-}
-void BunnyMesa(benchmark::State& state) {
-  Case& c = Bunny();
-  for (auto _ : state) c.DrawMesa();
-  state.counters["Mtris/s"] = benchmark::Counter(double(c.scene.TriangleCount()) * 1e-6,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
-}
-void LevelGimbal(benchmark::State& state) {
-  Case& c = Level();
-  for (auto _ : state) c.DrawGimbal();
-  state.counters["Mtris/s"] = benchmark::Counter(double(c.scene.TriangleCount()) * 1e-6,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
-}
-void LevelMesa(benchmark::State& state) {
-  Case& c = Level();
-  for (auto _ : state) c.DrawMesa();
-  state.counters["Mtris/s"] = benchmark::Counter(double(c.scene.TriangleCount()) * 1e-6,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
-}
-void TrivialGimbal(benchmark::State& state) {
-  Case& c = Trivial();
-  for (auto _ : state) c.DrawGimbal();
 }
 // Clearing a colour and a depth buffer and writing the frame: the floor for any frame.
 void TrivialClearAndWrite(benchmark::State& state) {
@@ -150,11 +136,20 @@ void TrivialClearAndWrite(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BunnyGimbal)->Name("bunny/gimbal")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BunnyMesa)->Name("bunny/llvmpipe")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(LevelGimbal)->Name("ctf_inyard/gimbal")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(LevelMesa)->Name("ctf_inyard/llvmpipe")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(TrivialGimbal)->Name("trivial/gimbal")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Draw<Bunny, true>)->Name("bunny/gimbal")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Draw<Bunny, false>)->Name("bunny/llvmpipe")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Draw<Level, true>)
+    ->Name("ctf_inyard/gimbal")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(Draw<Level, false>)
+    ->Name("ctf_inyard/llvmpipe")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(Draw<Trivial, true>)
+    ->Name("trivial/gimbal")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(TrivialClearAndWrite)
     ->Name("trivial/clear_and_write")
     ->Unit(benchmark::kMillisecond)
