@@ -16,6 +16,19 @@ int main() {
     std::puts("consumer: header and library versions differ");
     return 1;
   }
+  // The scene and raster modules through the installed package: a built-in scene, drawn.
+  const Scene scene = MakeBuiltinScene("cube");
+  RenderOptions options;
+  options.width = 32;
+  options.height = 24;
+  options.threads = 2;
+  Renderer renderer(options);
+  Image image;
+  renderer.Render(scene, MakeView(scene.cameras.front(), 32, 24), image);
+  if (image.At(16, 12) == Image::Pack(options.background)) {
+    std::puts("consumer: the cube was not drawn");
+    return 1;
+  }
   std::printf("consumer: gimbal %s works\n", Version());
   return 0;
 }
