@@ -49,7 +49,7 @@ struct Material {
   // Cut-out texture (D3DRS_ALPHATESTENABLE with ALPHAREF 128, GREATEREQUAL): pixels whose
   // diffuse texel alpha is below one half are not drawn at all.
   bool alphaTest = false;
-  bool mirror = false;      // ray tracer: perfect reflection
+  bool mirror = false;  // ray tracer: perfect reflection
   float reflectivity = 0.0f;
   bool transparent = false;  // ray tracer: refraction with `ior`
   float ior = 1.5f;
