@@ -17,7 +17,8 @@ class Reporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
-      const std::string name = r.run_name.str();
+      // The benchmark's own name, without what the run adds to it (e.g. "/real_time").
+      const std::string name = r.run_name.function_name;
       if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
       // With repetitions the median aggregate wins; without, the single iteration run.
       if (r.run_type == Run::RT_Aggregate || !medians.count(name))
