@@ -17,6 +17,7 @@ add_library(gimbal
   math/aabb3.cpp
   math/batch.cpp
   math/batch_avx2.cpp
+  math/batch_avx512.cpp
   math/bsphere3.cpp
   math/color.cpp
   math/matrix4.cpp

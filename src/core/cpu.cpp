@@ -13,6 +13,8 @@ const char* ToString(SimdLevel level) {
       return "sse2";
     case SimdLevel::AVX2:
       return "avx2";
+    case SimdLevel::AVX512:
+      return "avx512";
   }
   return "?";
 }
@@ -21,13 +23,17 @@ std::optional<SimdLevel> ParseSimdLevel(std::string_view name) {
   if (name == "scalar") return SimdLevel::Scalar;
   if (name == "sse2") return SimdLevel::SSE2;
   if (name == "avx2") return SimdLevel::AVX2;
+  if (name == "avx512") return SimdLevel::AVX512;
   return std::nullopt;
 }
 
 SimdLevel DetectSimdLevel() {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdLevel::AVX2;
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return SimdLevel::SSE2;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+    return SimdLevel::AVX512;
+  return SimdLevel::AVX2;
   return SimdLevel::SSE2;
 #else
   return SimdLevel::Scalar;

@@ -157,6 +157,8 @@ const detail::BatchKernels& Kernels(SimdLevel level) {
   GIMBAL_CHECK(IsSupported(level));
 #if defined(__x86_64__)
   switch (level) {
+    case SimdLevel::AVX512:
+      return detail::kAvx512Batch;
     case SimdLevel::AVX2:
       return detail::kAvx2Batch;
     case SimdLevel::SSE2:

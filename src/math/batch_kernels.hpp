@@ -19,6 +19,7 @@ extern const BatchKernels kScalarBatch;
 #if defined(__x86_64__)
 extern const BatchKernels kSse2Batch;
 extern const BatchKernels kAvx2Batch;
+extern const BatchKernels kAvx512Batch;
 #endif
 
 }  // namespace gimbal::detail

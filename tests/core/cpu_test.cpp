@@ -11,19 +11,21 @@
 namespace gimbal {
 namespace {
 
-constexpr SimdLevel kAll[] = {SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2};
+constexpr SimdLevel kAll[] = {SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2,
+                              SimdLevel::AVX512};
 
 TEST(Cpu, NamesRoundTrip) {
   EXPECT_STREQ(ToString(SimdLevel::Scalar), "scalar");
   EXPECT_STREQ(ToString(SimdLevel::SSE2), "sse2");
   EXPECT_STREQ(ToString(SimdLevel::AVX2), "avx2");
+  EXPECT_STREQ(ToString(SimdLevel::AVX512), "avx512");
   for (SimdLevel level : kAll) {
     const auto parsed = ParseSimdLevel(ToString(level));
     ASSERT_TRUE(parsed.has_value()) << ToString(level);
     EXPECT_EQ(*parsed, level);
   }
   EXPECT_FALSE(ParseSimdLevel("").has_value());
-  EXPECT_FALSE(ParseSimdLevel("avx512").has_value());
+  EXPECT_FALSE(ParseSimdLevel("avx512f").has_value());
   EXPECT_FALSE(ParseSimdLevel("sse").has_value());
   EXPECT_FALSE(ParseSimdLevel("scalar ").has_value());
 }
@@ -63,7 +65,8 @@ TEST(CpuDeathTest, EnvironmentLowersButNeverRaises) {
   const int best = static_cast<int>(DetectSimdLevel());
   EXPECT_EXIT(std::exit(ActiveWith("scalar")), ::testing::ExitedWithCode(0), "");
   EXPECT_EXIT(std::exit(ActiveWith("sse2")), ::testing::ExitedWithCode(std::min(1, best)), "");
-  EXPECT_EXIT(std::exit(ActiveWith("avx2")), ::testing::ExitedWithCode(best), "");
+  EXPECT_EXIT(std::exit(ActiveWith("avx2")), ::testing::ExitedWithCode(std::min(2, best)), "");
+  EXPECT_EXIT(std::exit(ActiveWith("avx512")), ::testing::ExitedWithCode(best), "");
   EXPECT_EXIT(std::exit(ActiveWith("bogus")), ::testing::ExitedWithCode(best), "");
 }
 

@@ -105,7 +105,7 @@ template <typename T>
                                   std::span<const T> got, std::span<const T> ref,
                                   const matrix4& m) {
   if (got.size() != ref.size()) return ::testing::AssertionFailure() << "size mismatch";
-  const bool exact = level != SimdLevel::AVX2;
+  const bool exact = level < SimdLevel::AVX2;  // fused multiply-adds and rsqrt from AVX2 up
   for (size_t i = 0; i < got.size(); ++i) {
     for (size_t j = 0; j < kComponents<T>; ++j) {
       const float g = got[i][static_cast<int>(j)], r = ref[i][static_cast<int>(j)];
@@ -312,7 +312,7 @@ TEST_P(Batch, TinyAndHugeNormalsAgreeWithScalar) {
                     << in[i];
       break;
     }
-    if (level() != SimdLevel::AVX2) {
+    if (level() < SimdLevel::AVX2) {
       EXPECT_TRUE(Agrees<point3>(level(), Op::Normals, in, out, ref, nm));
     }
   }
@@ -346,7 +346,8 @@ TEST_P(Batch, NaNInputsStayNaNInTheSamePlaces) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Levels, Batch,
-                         ::testing::Values(SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2),
+                         ::testing::Values(SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2,
+                                           SimdLevel::AVX512),
                          [](const ::testing::TestParamInfo<SimdLevel>& param) {
                            return std::string(ToString(param.param));
                          });
