@@ -21,7 +21,7 @@ namespace {
 // 32-47). Deinterleaving takes component c of point i (float 3i + c) in two two-source
 // permutes: first from the first two registers, then the rest from the third.
 struct Tables {
-  std::array<std::array<int32_t, 16>, 3> gather1{}, gather2{};  // per component
+  std::array<std::array<int32_t, 16>, 3> gather1{}, gather2{};    // per component
   std::array<std::array<int32_t, 16>, 3> scatter1{}, scatter2{};  // per output register
 };
 
@@ -93,8 +93,8 @@ GIMBAL_AVX512 void Avx512Packed(const point3* in, point3* out, size_t n, const m
       Z = _mm512_fmadd_ps(z, m33, _mm512_fmadd_ps(y, m23, _mm512_mul_ps(x, m13)));
       const __m512 len2 = _mm512_fmadd_ps(Z, Z, _mm512_fmadd_ps(Y, Y, _mm512_mul_ps(X, X)));
       // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
-      const __mmask16 inRange = _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) &
-                                _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
+      const __mmask16 inRange =
+          _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) & _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
       if (inRange != 0xFFFF) {
         for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], mat);
         continue;
