@@ -31,16 +31,6 @@ void CheckSize(const std::string& path, int w, int h) {
 Image::Image(int w, int h, uint32_t fill)
     : width(w), height(h), pixels(size_t(w) * size_t(h), fill) {}
 
-uint32_t Image::Pack(const color4& c) {
-  auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
-  return byte(c.r) | (byte(c.g) << 8) | (byte(c.b) << 16) | (byte(c.a) << 24);
-}
-
-color4 Image::Unpack(uint32_t p) {
-  auto channel = [&](int i) { return float((p >> (8 * i)) & 0xFFu) * (1.0f / 255.0f); };
-  return {channel(0), channel(1), channel(2), channel(3)};
-}
-
 ImageF::ImageF(int w, int h, int c, float fill)
     : width(w), height(h), channels(c), data(size_t(w) * size_t(h) * size_t(c), fill) {}
 

@@ -557,43 +557,41 @@ class Loader {
       t.BuildMips();
       scene_.textures.push_back(std::move(t));
     }
-    std::map<int, int> textureOf;  // BSP texture index -> Scene texture index
-    std::map<int, bool> cutOut;    // Scene texture index -> holds texels with alpha < 128
+    // BSP texture index -> Scene texture index, and whether it holds texels with alpha < 128.
+    struct Resolved {
+      int index;
+      bool cutOut;
+    };
+    std::map<int, Resolved> textureOf;
     for (const auto& [tex, lmIndex] : materialKeys_) {
       auto it = textureOf.find(tex);
       if (it == textureOf.end()) {
         const std::string& name = textureNames_[static_cast<size_t>(tex)];
         std::optional<Texture> t;
         if (options_.loadTextures) t = FindTexture(name);
-        int index;
+        Resolved r{-1, false};
         if (t) {
           ++stats_.texturesResolved;
-          index = static_cast<int>(scene_.textures.size());
+          const auto& texels = t->levels[0].texels;
+          r.cutOut = std::any_of(texels.begin(), texels.end(),
+                                 [](uint32_t texel) { return (texel >> 24) < 128; });
+          r.index = static_cast<int>(scene_.textures.size());
           scene_.textures.push_back(std::move(*t));
         } else {
           ++stats_.texturesMissing;
-          index = Checker();
+          r.index = Checker();
         }
-        it = textureOf.emplace(tex, index).first;
-        bool holes = false;
-        if (t || index != checker_) {
-          for (const uint32_t texel : scene_.textures[static_cast<size_t>(index)].levels[0].texels)
-            if ((texel >> 24) < 128) {
-              holes = true;
-              break;
-            }
-        }
-        cutOut[index] = holes;
+        it = textureOf.emplace(tex, r).first;
       }
       Material m;
       m.name = textureNames_[static_cast<size_t>(tex)];
       if (lmIndex >= 0) m.name += " lm" + std::to_string(lmIndex);
       m.diffuse = m.ambient = color4::White;  // the texture and lightmap carry the colour
-      m.diffuseTexture = it->second;
+      m.diffuseTexture = it->second.index;
       m.lightmap = lmIndex;
       // Textures with transparent texels are drawn as cut-outs (grates, banners, foliage): the
       // game's shaders mostly alpha-test them; gimbal does not read the shader scripts.
-      m.alphaTest = cutOut[it->second];
+      m.alphaTest = it->second.cutOut;
       scene_.materials.push_back(std::move(m));
     }
   }

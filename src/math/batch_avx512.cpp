@@ -52,13 +52,12 @@ GIMBAL_AVX512 inline __m512i Index(const std::array<int32_t, 16>& a) {
   return _mm512_loadu_si512(a.data());
 }
 
-template <bool kNormalize>
-GIMBAL_AVX512 void Avx512Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
+GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
   size_t i = 0;
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 64 != 0; ++i)
-      out[i] = kNormalize ? TransformNormal(in[i], mat) : in[i] * mat;
+      out[i] = TransformNormal(in[i], mat);
 
   __m512i g1[3], g2[3], s1[3], s2[3];
   for (int k = 0; k < 3; ++k) {
@@ -73,8 +72,6 @@ GIMBAL_AVX512 void Avx512Packed(const point3* in, point3* out, size_t n, const m
                m23 = _mm512_set1_ps(mat._23);
   const __m512 m31 = _mm512_set1_ps(mat._31), m32 = _mm512_set1_ps(mat._32),
                m33 = _mm512_set1_ps(mat._33);
-  const __m512 m41 = _mm512_set1_ps(mat._41), m42 = _mm512_set1_ps(mat._42),
-               m43 = _mm512_set1_ps(mat._43);
   const __m512 half = _mm512_set1_ps(0.5f), threeHalves = _mm512_set1_ps(1.5f);
   const __m512 lo = _mm512_set1_ps(std::numeric_limits<float>::min());
   const __m512 hi = _mm512_set1_ps(std::numeric_limits<float>::max());
@@ -86,31 +83,24 @@ GIMBAL_AVX512 void Avx512Packed(const point3* in, point3* out, size_t n, const m
     for (int k = 0; k < 3; ++k)
       v[k] = _mm512_permutex2var_ps(_mm512_permutex2var_ps(a, g1[k], b), g2[k], c);
     const __m512 x = v[0], y = v[1], z = v[2];
-    __m512 X, Y, Z;
-    if constexpr (kNormalize) {
-      X = _mm512_fmadd_ps(z, m31, _mm512_fmadd_ps(y, m21, _mm512_mul_ps(x, m11)));
-      Y = _mm512_fmadd_ps(z, m32, _mm512_fmadd_ps(y, m22, _mm512_mul_ps(x, m12)));
-      Z = _mm512_fmadd_ps(z, m33, _mm512_fmadd_ps(y, m23, _mm512_mul_ps(x, m13)));
-      const __m512 len2 = _mm512_fmadd_ps(Z, Z, _mm512_fmadd_ps(Y, Y, _mm512_mul_ps(X, X)));
-      // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
-      const __mmask16 inRange =
-          _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) & _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
-      if (inRange != 0xFFFF) {
-        for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], mat);
-        continue;
-      }
-      // rsqrt14 plus one Newton step (~28 bits).
-      const __m512 y0 = _mm512_maskz_rsqrt14_ps(0xFFFF, len2);  // (no undefined upper lanes)
-      const __m512 halfXy0 = _mm512_mul_ps(_mm512_mul_ps(half, len2), y0);
-      const __m512 inv = _mm512_mul_ps(y0, _mm512_fnmadd_ps(halfXy0, y0, threeHalves));
-      X = _mm512_mul_ps(X, inv);
-      Y = _mm512_mul_ps(Y, inv);
-      Z = _mm512_mul_ps(Z, inv);
-    } else {
-      X = _mm512_fmadd_ps(z, m31, _mm512_fmadd_ps(y, m21, _mm512_fmadd_ps(x, m11, m41)));
-      Y = _mm512_fmadd_ps(z, m32, _mm512_fmadd_ps(y, m22, _mm512_fmadd_ps(x, m12, m42)));
-      Z = _mm512_fmadd_ps(z, m33, _mm512_fmadd_ps(y, m23, _mm512_fmadd_ps(x, m13, m43)));
+    __m512 X = _mm512_fmadd_ps(z, m31, _mm512_fmadd_ps(y, m21, _mm512_mul_ps(x, m11)));
+    __m512 Y = _mm512_fmadd_ps(z, m32, _mm512_fmadd_ps(y, m22, _mm512_mul_ps(x, m12)));
+    __m512 Z = _mm512_fmadd_ps(z, m33, _mm512_fmadd_ps(y, m23, _mm512_mul_ps(x, m13)));
+    const __m512 len2 = _mm512_fmadd_ps(Z, Z, _mm512_fmadd_ps(Y, Y, _mm512_mul_ps(X, X)));
+    // Zero, tiny, huge or NaN lengths: the scalar reference rescales or keeps them.
+    const __mmask16 inRange =
+        _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) & _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
+    if (inRange != 0xFFFF) {
+      for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], mat);
+      continue;
     }
+    // rsqrt14 plus one Newton step (~28 bits).
+    const __m512 y0 = _mm512_maskz_rsqrt14_ps(0xFFFF, len2);  // (no undefined upper lanes)
+    const __m512 halfXy0 = _mm512_mul_ps(_mm512_mul_ps(half, len2), y0);
+    const __m512 inv = _mm512_mul_ps(y0, _mm512_fnmadd_ps(halfXy0, y0, threeHalves));
+    X = _mm512_mul_ps(X, inv);
+    Y = _mm512_mul_ps(Y, inv);
+    Z = _mm512_mul_ps(Z, inv);
     float* d = &out[i].x;
     for (int r = 0; r < 3; ++r) {
       const __m512 o = _mm512_permutex2var_ps(_mm512_permutex2var_ps(X, s1[r], Y), s2[r], Z);
@@ -122,11 +112,7 @@ GIMBAL_AVX512 void Avx512Packed(const point3* in, point3* out, size_t n, const m
     }
   }
   if (stream) _mm_sfence();
-  for (; i < n; ++i) out[i] = kNormalize ? TransformNormal(in[i], mat) : in[i] * mat;
-}
-
-GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const matrix4& m) {
-  Avx512Packed<true>(in, out, n, m);
+  for (; i < n; ++i) out[i] = TransformNormal(in[i], mat);
 }
 
 }  // namespace

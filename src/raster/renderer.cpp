@@ -264,8 +264,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   halfH = 0.5f * float(options.height);
 
   // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins).
-  vertexMaterial.assign(vertexCount, -1);
   if (options.shading == Shading::Gouraud) {
+    vertexMaterial.assign(vertexCount, -1);
     for (size_t c = 0; c < chunkCount; ++c) {
       const Chunk& chunk = chunks[c];
       const InstanceWork& w = instances[chunk.instance];
@@ -756,7 +756,7 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
         f.Begin(t, materials[size_t(t.material)]);
       }
       f.At(x, y);
-      dst[x] = detail::PackPixel(shader.Shade(f, env));
+      dst[x] = Image::Pack(shader.Shade(f, env));
       ++shaded;
     }
   }
@@ -775,7 +775,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
   const int tileY1 = std::min(tileY0 + kTileSize, options.height);
-  s.color.fill(detail::PackPixel(options.background));
+  s.color.fill(Image::Pack(options.background));
   detail::Fragment4 q;
   size_t shaded = 0;
   for (size_t c = 0; c < chunkCount; ++c) {
@@ -808,8 +808,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           } else {
             alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
             for (int i = 0; i < 4; ++i)
-              if ((active & (1 << i)) != 0)
-                lanes[i] = detail::PackPixel(shader.Shade(q.Lane(i), env));
+              if ((active & (1 << i)) != 0) lanes[i] = Image::Pack(shader.Shade(q.Lane(i), env));
             packed = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
           }
           __m128i* dst = reinterpret_cast<__m128i*>(s.color.data() + row + size_t(gx));

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "frame.hpp"
+#include "gimbal/io/image.hpp"
 #include "gimbal/raster/lighting.hpp"
 #include "texture_sampler.hpp"
 
@@ -24,12 +25,6 @@ struct ShadeEnv {
   bool textures = true;
   float zNear = 0.1f, zFar = 1000.0f;
 };
-
-// Image::Pack, inline for the tile loop: saturate, scale to 0..255, round.
-inline uint32_t PackPixel(const color4& c) {
-  auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
-  return byte(c.r) | (byte(c.g) << 8) | (byte(c.b) << 16) | (byte(c.a) << 24);
-}
 
 // One covered pixel of one triangle.
 struct Fragment {
@@ -95,9 +90,9 @@ struct Fragment {
     const uv2 uv = MixUv(set == 0 ? &Varying::uv0 : &Varying::uv1);
     const float* g = uvGrad[set];
     const float inv = invW;
-    return UnpackTexel(SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv,
-                                   (g[2] - uv.v * dWdx) * inv, (g[1] - uv.u * dWdy) * inv,
-                                   (g[3] - uv.v * dWdy) * inv));
+    return Image::Unpack(SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv,
+                                     (g[2] - uv.v * dWdx) * inv, (g[1] - uv.u * dWdy) * inv,
+                                     (g[3] - uv.v * dWdy) * inv));
   }
 };
 

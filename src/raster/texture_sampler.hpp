@@ -27,12 +27,6 @@ inline int WrapCoord(int i, int n, WrapMode mode) {
   return m < n ? m : period - 1 - m;
 }
 
-inline color4 UnpackTexel(uint32_t t) {
-  constexpr float k = 1.0f / 255.0f;
-  return {float(t & 0xFFu) * k, float((t >> 8) & 0xFFu) * k, float((t >> 16) & 0xFFu) * k,
-          float(t >> 24) * k};
-}
-
 // floor() for |v| < 2^31 without a library call (SSE2 has no rounding-mode instruction).
 inline int FloorToInt(float v) {
   const int t = static_cast<int>(v);
@@ -86,11 +80,6 @@ inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, fl
   const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
   const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
   return LerpTexel(LerpTexel(row0[xa], row0[xb], ax), LerpTexel(row1[xa], row1[xb], ax), ay);
-}
-
-inline color4 SampleTexture(const Texture& tex, float u, float v, float dudx, float dvdx,
-                            float dudy, float dvdy) {
-  return UnpackTexel(SampleTexel(tex, u, v, dudx, dvdx, dudy, dvdy));
 }
 
 }  // namespace gimbal::detail

@@ -19,9 +19,16 @@ struct Image {
   Image(int w, int h, uint32_t fill = 0xFF000000u);
   uint32_t& At(int x, int y) { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
   uint32_t At(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
-  // Packs a colour (saturated, rounded) into the byte order above.
-  static uint32_t Pack(const color4& c);
-  static color4 Unpack(uint32_t rgba);
+  // Packs a colour (saturated, rounded) into the byte order above. Inline: the rasterizer calls
+  // both per pixel.
+  static uint32_t Pack(const color4& c) {
+    auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
+    return byte(c.r) | (byte(c.g) << 8) | (byte(c.b) << 16) | (byte(c.a) << 24);
+  }
+  static color4 Unpack(uint32_t rgba) {
+    auto channel = [&](int i) { return float((rgba >> (8 * i)) & 0xFFu) * (1.0f / 255.0f); };
+    return {channel(0), channel(1), channel(2), channel(3)};
+  }
 };
 
 // Float pixels with 1 (e.g. depth) or 3 channels, row-major from the top row.
