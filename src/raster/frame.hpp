@@ -1,6 +1,7 @@
 // The renderer's per-frame records, shared by its stages and the shader strategies.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 #include "gimbal/math/color.hpp"
@@ -9,6 +10,11 @@
 #include "gimbal/scene/scene.hpp"
 
 namespace gimbal::detail {
+
+inline constexpr int kTileShift = 6;
+inline constexpr int kTileSize = 1 << kTileShift;  // 64 x 64 pixel tiles
+inline constexpr int kSubPixelBits = 8;            // fixed-point screen coordinates
+inline constexpr int kSubPixel = 1 << kSubPixelBits;
 
 // Everything a vertex carries past the vertex stage (view space, the eye at the origin).
 struct Varying {
@@ -48,5 +54,31 @@ struct TriSetup {
   bool small;     // extents under 64 pixels: edge functions over its box fit in int32
   LitColor flat;  // flat shading: the triangle's colour
 };
+
+inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0
+  const int64_t q = n / d;
+  return (n % d != 0 && n < 0) ? q - 1 : q;
+}
+
+// The pixels of row y in [x0, x1] where all three edge functions of `t` are >= 0 form one span,
+// [lo, hi]: found exactly by solving each edge for x. False when it is empty.
+inline bool SpanOfRow(const TriSetup& t, int y, int x0, int x1, int& lo, int& hi) {
+  const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+  int64_t l = x0, h = x1;
+  for (int k = 0; k < 3 && l <= h; ++k) {
+    // e(x) = 256 a x + K at pixel x.
+    const int64_t a = t.a[k], K = a * (kSubPixel / 2) + int64_t(t.b[k]) * sy + t.c[k];
+    if (a > 0) {
+      l = std::max(l, -FloorDiv(K, a * kSubPixel));
+    } else if (a < 0) {
+      h = std::min(h, FloorDiv(K, -a * kSubPixel));
+    } else if (K < 0) {
+      h = l - 1;
+    }
+  }
+  lo = static_cast<int>(l);
+  hi = static_cast<int>(h);
+  return l <= h;
+}
 
 }  // namespace gimbal::detail

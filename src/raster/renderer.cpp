@@ -14,6 +14,7 @@
 #include "shade_sse2.hpp"
 #include "shaders.hpp"
 #include "thread_pool.hpp"
+#include "tile_avx2.hpp"
 
 namespace gimbal {
 
@@ -23,10 +24,10 @@ using detail::Varying;
 
 namespace {
 
-constexpr int kTileShift = 6;
-constexpr int kTileSize = 1 << kTileShift;  // 64 x 64 pixel tiles
-constexpr int kSubPixelBits = 8;            // fixed-point screen coordinates
-constexpr int kSubPixel = 1 << kSubPixelBits;
+using detail::kSubPixel;
+using detail::kSubPixelBits;
+using detail::kTileShift;
+using detail::kTileSize;
 constexpr uint32_t kVertexChunk = 8192;    // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;  // input triangles per setup task
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
@@ -128,8 +129,9 @@ struct Renderer::Impl {
   struct VertexTask {
     uint32_t instance, begin, end;
   };
-  // Triangles [first, first + count) of one instance's mesh, all of one material.
-  struct Chunk {
+  // Triangles [first, first + count) of one instance's mesh, all of one material. Chunks are
+  // set up on different threads, each writing its own: a cache line apart.
+  struct alignas(64) Chunk {
     uint32_t instance = 0, first = 0, count = 0;
     int32_t material = 0;
     std::vector<TriSetup> tris;
@@ -139,9 +141,9 @@ struct Renderer::Impl {
   };
   struct WorkerScratch {
     std::vector<point3> a, b;
-    alignas(16) std::array<float, kTileSize * kTileSize> depth;
-    alignas(16) std::array<uint32_t, kTileSize * kTileSize> id;
-    alignas(16) std::array<uint32_t, kTileSize * kTileSize> color;
+    alignas(64) std::array<float, kTileSize * kTileSize> depth;
+    alignas(64) std::array<uint32_t, kTileSize * kTileSize> id;
+    alignas(64) std::array<uint32_t, kTileSize * kTileSize> color;
   };
 
   void Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
@@ -154,11 +156,12 @@ struct Renderer::Impl {
             const RenderOptions& options);
   void ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri, const LitColor& flat,
                    const RenderOptions& options);
-  void RasterTile(int tile, int worker, const RenderOptions& options, bool scalar);
+  void RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
-  void ShadeTileSimd(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
+  void ShadeTileSimd(int tile, int worker, const RenderOptions& options, SimdLevel level,
+                     Image& out, ImageF* depth);
   LitColor FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1, uint32_t i2) const;
 
   detail::ThreadPool pool;
@@ -624,36 +627,19 @@ inline void RasterSmallSse2(const TriSetup& t, uint32_t id, int x0, int x1, int 
   }
 }
 
-inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0
-  const int64_t q = n / d;
-  return (n % d != 0 && n < 0) ? q - 1 : q;
-}
-
-// Large triangles row by row: the pixels where all three edge functions are >= 0 form one span,
-// found exactly by solving each edge for x; the span is depth-tested four pixels at a time.
+// Large triangles row by row: the pixels where all three edge functions are >= 0 form one span
+// (SpanOfRow), depth-tested four pixels at a time.
 inline void RasterLargeSse2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                             int tileX0, int tileY0, float* depth, uint32_t* ids) {
   const __m128i lanes = _mm_set_epi32(3, 2, 1, 0);
   const DepthTest4 depthTest(t, id, tileX0);
   for (int y = y0; y <= y1; ++y) {
-    const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
-    int64_t lo = x0, hi = x1;
-    for (int k = 0; k < 3 && lo <= hi; ++k) {
-      // e(x) = 256 a x + K at pixel x.
-      const int64_t a = t.a[k], K = a * (kSubPixel / 2) + int64_t(t.b[k]) * sy + t.c[k];
-      if (a > 0) {
-        lo = std::max(lo, -FloorDiv(K, a * kSubPixel));
-      } else if (a < 0) {
-        hi = std::min(hi, FloorDiv(K, -a * kSubPixel));
-      } else if (K < 0) {
-        hi = lo - 1;
-      }
-    }
-    if (lo > hi) continue;
+    int lo = 0, hi = 0;
+    if (!detail::SpanOfRow(t, y, x0, x1, lo, hi)) continue;
     const float dy = (float(y) + 0.5f) - t.refY;
     const __m128 zRow = _mm_set1_ps(t.z0 + t.zB * dy);
     const size_t row = size_t(y - tileY0) * kTileSize;
-    const int l = int(lo) - tileX0, h = int(hi) - tileX0;
+    const int l = lo - tileX0, h = hi - tileX0;
     const __m128i loV = _mm_set1_epi32(l - 1), hiV = _mm_set1_epi32(h + 1);
     for (int gx = l & ~3; gx <= h; gx += 4) {
       const __m128i gxs = _mm_add_epi32(_mm_set1_epi32(gx), lanes);
@@ -663,7 +649,8 @@ inline void RasterLargeSse2(const TriSetup& t, uint32_t id, int x0, int x1, int 
   }
 }
 
-void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options, bool scalar) {
+void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options,
+                                SimdLevel level) {
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
@@ -679,7 +666,18 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
       const FrameMaterial& material = materials[size_t(t.material)];
-      if (!scalar && cover == nullptr && !material.alphaTest) {
+      if (level >= SimdLevel::AVX2 && cover == nullptr) {
+        const FrameMaterial* cut = material.alphaTest ? &material : nullptr;
+        if (t.small) {
+          detail::RasterSmallAvx2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(),
+                                  s.id.data(), cut);
+        } else {
+          detail::RasterLargeAvx2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(),
+                                  s.id.data(), cut);
+        }
+        continue;
+      }
+      if (level >= SimdLevel::SSE2 && cover == nullptr && !material.alphaTest) {
         if (t.small) {
           RasterSmallSse2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.id.data());
         } else {
@@ -767,8 +765,8 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
 // triangle's box that the visibility buffer gives it is shaded across the lanes into the tile's
 // colour buffer, which starts as the background. Each pixel is shaded once, by its owner.
 template <class Shader>
-void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& options, Image& out,
-                                   ImageF* depth) {
+void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& options,
+                                   SimdLevel level, Image& out, ImageF* depth) {
   using Shader4 = typename detail::Simd<Shader>::type;
   const Shader shader;
   WorkerScratch& s = scratch[size_t(worker)];
@@ -788,6 +786,14 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
       const int gx0 = (std::max(t.minX, tileX0) - tileX0) & ~3;
       const int gx1 = std::min(t.maxX, tileX1 - 1) - tileX0;
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1 - 1);
+      if (level >= SimdLevel::AVX2 && !std::is_void_v<Shader4>) {
+        const auto kind = std::is_same_v<Shader, detail::FlatShader> ? detail::Shader8::Flat
+                                                                     : detail::Shader8::Gouraud;
+        shaded +=
+            detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, gx0 & ~7,
+                                      gx1, y0, y1, tileX0, tileY0, s.id.data(), s.color.data());
+        continue;
+      }
       bool begun = false;
       for (int y = y0; y <= y1; ++y) {
         const size_t row = size_t(y - tileY0) * kTileSize;
@@ -863,15 +869,15 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   im.SetupStage(o);
   const auto t2 = Clock::now();
   const int tiles = im.tilesX * im.tilesY;
-  const bool scalar = o.scalarReference || ActiveSimdLevel() == SimdLevel::Scalar;
+  const SimdLevel level = std::min(o.simd.value_or(ActiveSimdLevel()), DetectSimdLevel());
   auto run = [&](auto shader) {
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
-      im.RasterTile(tile, worker, o, scalar);
-      if (scalar) {
+      im.RasterTile(tile, worker, o, level);
+      if (level == SimdLevel::Scalar) {
         im.ShadeTile<S>(tile, worker, o, out, depth);
       } else {
-        im.ShadeTileSimd<S>(tile, worker, o, out, depth);
+        im.ShadeTileSimd<S>(tile, worker, o, level, out, depth);
       }
     });
   };
@@ -918,8 +924,9 @@ std::vector<uint16_t> Renderer::Coverage(const Scene& scene, const View& view) {
   im.VertexStage(options_);
   im.SetupStage(options_);
   im.coverage = &counts;
-  im.pool.Run(im.tilesX * im.tilesY,
-              [&](int tile, int worker) { im.RasterTile(tile, worker, options_, true); });
+  im.pool.Run(im.tilesX * im.tilesY, [&](int tile, int worker) {
+    im.RasterTile(tile, worker, options_, SimdLevel::Scalar);
+  });
   im.coverage = nullptr;
   return counts;
 }

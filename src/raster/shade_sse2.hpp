@@ -214,22 +214,13 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
         ax[i] = ay[i] = 0;
         continue;
       }
-      const Texture::Level& l = tex.levels[size_t(level[i])];
-      const float x = ClampTexelCoord(us[i] * float(l.width) - 0.5f);
-      const float y = ClampTexelCoord(vs[i] * float(l.height) - 0.5f);
-      const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
-      const int x0 = fx >> 8, y0 = fy >> 8;
-      ax[i] = fx & 0xFF;
-      ay[i] = fy & 0xFF;
-      const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
-      const int ya = WrapCoord(y0, l.height, tex.wrapV),
-                yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
-      const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
-      const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
-      t00[i] = row0[xa];
-      t10[i] = row0[xb];
-      t01[i] = row1[xa];
-      t11[i] = row1[xb];
+      const TexelQuad p = FetchQuad(tex, tex.levels[size_t(level[i])], us[i], vs[i]);
+      t00[i] = p.t00;
+      t10[i] = p.t10;
+      t01[i] = p.t01;
+      t11[i] = p.t11;
+      ax[i] = p.ax;
+      ay[i] = p.ay;
     }
   }
   auto load = [](const auto* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };

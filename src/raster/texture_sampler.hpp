@@ -60,6 +60,25 @@ inline int MipLevel(float rho2, int levels) {
   return std::min(level, levels - 1);
 }
 
+// The four texels around (u, v) in one mip level, wrapped, and the 8-bit weights between them.
+struct TexelQuad {
+  uint32_t t00, t10, t01, t11;  // (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)
+  int ax, ay;
+};
+
+inline TexelQuad FetchQuad(const Texture& tex, const Texture::Level& l, float u, float v) {
+  // Texel space with 8 fractional bits.
+  const float x = ClampTexelCoord(u * float(l.width) - 0.5f);
+  const float y = ClampTexelCoord(v * float(l.height) - 0.5f);
+  const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
+  const int x0 = fx >> 8, y0 = fy >> 8;
+  const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
+  const int ya = WrapCoord(y0, l.height, tex.wrapV), yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
+  const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
+  const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
+  return {row0[xa], row0[xb], row1[xa], row1[xb], fx & 0xFF, fy & 0xFF};
+}
+
 // `dudx` ... are the texture coordinate derivatives per pixel (in [0, 1] units). Returns the
 // filtered texel, bytes R, G, B, A.
 inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, float dvdx,
@@ -69,17 +88,9 @@ inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, fl
   const float rx = (dudx * w0) * (dudx * w0) + (dvdx * h0) * (dvdx * h0);
   const float ry = (dudy * w0) * (dudy * w0) + (dvdy * h0) * (dvdy * h0);
   const Texture::Level& l = tex.levels[size_t(MipLevel(std::max(rx, ry), levels))];
-  // Texel space with 8 fractional bits.
-  const float x = ClampTexelCoord(u * float(l.width) - 0.5f);
-  const float y = ClampTexelCoord(v * float(l.height) - 0.5f);
-  const int fx = FloorToInt(x * 256.0f), fy = FloorToInt(y * 256.0f);
-  const int x0 = fx >> 8, y0 = fy >> 8;
-  const auto ax = uint32_t(fx & 0xFF), ay = uint32_t(fy & 0xFF);
-  const int xa = WrapCoord(x0, l.width, tex.wrapU), xb = WrapCoord(x0 + 1, l.width, tex.wrapU);
-  const int ya = WrapCoord(y0, l.height, tex.wrapV), yb = WrapCoord(y0 + 1, l.height, tex.wrapV);
-  const uint32_t* row0 = l.texels.data() + size_t(ya) * size_t(l.width);
-  const uint32_t* row1 = l.texels.data() + size_t(yb) * size_t(l.width);
-  return LerpTexel(LerpTexel(row0[xa], row0[xb], ax), LerpTexel(row1[xa], row1[xb], ax), ay);
+  const TexelQuad q = FetchQuad(tex, l, u, v);
+  const auto ax = uint32_t(q.ax), ay = uint32_t(q.ay);
+  return LerpTexel(LerpTexel(q.t00, q.t10, ax), LerpTexel(q.t01, q.t11, ax), ay);
 }
 
 }  // namespace gimbal::detail

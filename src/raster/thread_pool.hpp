@@ -2,6 +2,9 @@
 // in [0, n) across the workers and the calling thread, and returns when all are done. Tasks are
 // taken in increasing order from a shared counter; which worker runs which task varies, so
 // callers write results by task, never by worker, wherever the output must be deterministic.
+// A frame runs its stages back to back, and waking a sleeping thread can take milliseconds on a
+// virtual machine: so idle workers and the waiting caller spin for a short while before they
+// sleep.
 #pragma once
 
 #include <atomic>
@@ -45,8 +48,8 @@ class ThreadPool {
   void* fn_ = nullptr;
   int tasks_ = 0;
   std::atomic<int> next_{0};
-  int busy_ = 0;
-  uint64_t generation_ = 0;
+  std::atomic<int> busy_{0};
+  std::atomic<uint64_t> generation_{0};
   bool stop_ = false;
 };
 

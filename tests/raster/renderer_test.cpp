@@ -489,7 +489,7 @@ TEST(Renderer, CutOutTexturesDropTransparentTexelsBeforeTheDepthTest) {
   s.ambient = color4(0, 0, 0, 1);
   for (bool reference : {false, true}) {
     RenderOptions o = Options(Shading::Gouraud);
-    o.scalarReference = reference;
+    if (reference) o.simd = SimdLevel::Scalar;
     Image img;
     Renderer(o).Render(s, MakeView(FrontCamera(), kW, kH), img);
     ExpectPixel(img.At(kW / 8, kH / 2), 0, 1, 0);       // through the hole
@@ -537,15 +537,17 @@ TEST(Renderer, SameImageForAnyThreadCount) {
 
 TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
   // The showcase (textured floor, every light kind) and a textured quad at a slant, in every
-  // shading model: the SSE2 tile stage and the scalar reference write the same pixels.
+  // shading model, with cut-outs: the SSE2 and AVX2 tile stages and the scalar reference write
+  // the same pixels.
   for (const char* name : {"showcase", "cornell"}) {
     Scene s = MakeBuiltinScene(name);
     Texture checker;
     checker.levels.resize(1);
     checker.levels[0].width = 8;
     checker.levels[0].height = 4;
-    for (uint32_t i = 0; i < 32; ++i)
-      checker.levels[0].texels.push_back(0xFF000000u | (i * 0x0705F3u));
+    for (uint32_t i = 0; i < 32; ++i)  // a quarter of the texels transparent
+      checker.levels[0].texels.push_back((i % 4 == 1 ? 0x40000000u : 0xFF000000u) |
+                                         (i * 0x0705F3u));
     checker.BuildMips();
     s.textures.push_back(checker);
     Texture clamped = checker;  // lightmaps clamp, as Quake III's do
@@ -554,6 +556,7 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
     for (size_t i = 0; i < s.materials.size(); ++i) {
       s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 2;
       if (i % 2 == 1) s.materials[i].lightmap = static_cast<int>(s.textures.size()) - 1;
+      s.materials[i].alphaTest = i % 3 == 0;  // cut-outs, lit and lightmapped
     }
     for (Mesh& m : s.meshes) {
       m.uv1 = m.uv0;
@@ -565,13 +568,20 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       o.width = 301;
       o.height = 163;
       const View v = MakeView(s.cameras.front(), o.width, o.height);
-      Image simd, scalar;
-      ImageF depthSimd, depthScalar;
-      Renderer(o).Render(s, v, simd, &depthSimd);
-      o.scalarReference = true;
+      Image scalar;
+      ImageF depthScalar;
+      o.simd = SimdLevel::Scalar;
       Renderer(o).Render(s, v, scalar, &depthScalar);
-      ASSERT_EQ(simd.pixels, scalar.pixels) << name << ", shading " << int(sh);
-      ASSERT_EQ(depthSimd.data, depthScalar.data);
+      for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
+        if (!IsSupported(level)) continue;
+        o.simd = level;
+        Image simd;
+        ImageF depthSimd;
+        Renderer(o).Render(s, v, simd, &depthSimd);
+        ASSERT_EQ(simd.pixels, scalar.pixels)
+            << name << ", shading " << int(sh) << ", " << ToString(level);
+        ASSERT_EQ(depthSimd.data, depthScalar.data);
+      }
     }
   }
 }

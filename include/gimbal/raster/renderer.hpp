@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -47,9 +48,10 @@ struct RenderOptions {
   int threads = 0;  // 0: every hardware thread
   LightingOptions lighting;
   bool textures = true;  // diffuse textures and lightmaps
-  // The tile stage shades four pixels at a time with SSE2; the scalar loop it mirrors (same
-  // bytes out) is the reference, also chosen by GIMBAL_SIMD=scalar.
-  bool scalarReference = false;
+  // The tile stage's instruction set: SSE2 (four pixels at a time), AVX2 and up (eight), or the
+  // scalar reference they all mirror (the same bytes out). Unset: ActiveSimdLevel(), which
+  // GIMBAL_SIMD lowers; never above what the CPU supports.
+  std::optional<SimdLevel> simd;
 };
 
 // Where the camera is: world-to-view and projection matrices (row vectors, depth in [0, 1]).

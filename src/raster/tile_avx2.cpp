@@ -1,0 +1,445 @@
+// AVX2 tile kernels. This file is compiled for the baseline ISA: only the functions marked
+// GIMBAL_AVX2 use the wider instructions (so no inline function of a shared header is emitted
+// with them), and the renderer calls them only where the CPU has AVX2. No lambdas: they would
+// not inherit the target.
+#include "tile_avx2.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+
+#if defined(__x86_64__)
+
+#define GIMBAL_AVX2 __attribute__((target("avx2")))
+
+namespace gimbal::detail {
+namespace {
+
+GIMBAL_AVX2 inline __m256i Lanes8() { return _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7); }
+
+GIMBAL_AVX2 inline int Mask(__m256i m) { return _mm256_movemask_ps(_mm256_castsi256_ps(m)); }
+
+// ----------------------------------------------------------------------------------------------
+// Shading (Fragment4 / Sample4 / Surface4 and the Shade4 shaders, eight lanes)
+
+struct Fragment8 {
+  Fragment f;
+  __m256 b0, b1, b2, invW;
+};
+
+GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
+  const TriSetup& t = *q.f.tri;
+  const __m256 px = _mm256_add_ps(
+      _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x), Lanes8())), _mm256_set1_ps(0.5f));
+  const __m256 dx = _mm256_sub_ps(px, _mm256_set1_ps(t.refX));
+  const float dy = (float(y) + 0.5f) - t.refY;
+  const __m256 l1 =
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[0]), dx), _mm256_set1_ps(t.bB[0] * dy));
+  const __m256 l2 =
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[1]), dx), _mm256_set1_ps(t.bB[1] * dy));
+  const __m256 q0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), l1), l2),
+                                  _mm256_set1_ps(t.invW[0]));
+  const __m256 q1 = _mm256_mul_ps(l1, _mm256_set1_ps(t.invW[1]));
+  const __m256 q2 = _mm256_mul_ps(l2, _mm256_set1_ps(t.invW[2]));
+  const __m256 w = _mm256_add_ps(_mm256_add_ps(q0, q1), q2);
+  q.invW = _mm256_div_ps(_mm256_set1_ps(1.0f), w);
+  q.b0 = _mm256_mul_ps(q0, q.invW);
+  q.b1 = _mm256_mul_ps(q1, q.invW);
+  q.b2 = _mm256_mul_ps(q2, q.invW);
+}
+
+GIMBAL_AVX2 inline __m256 Mix(const Fragment8& q, float a0, float a1, float a2) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(a0), q.b0),
+                                     _mm256_mul_ps(_mm256_set1_ps(a1), q.b1)),
+                       _mm256_mul_ps(_mm256_set1_ps(a2), q.b2));
+}
+
+struct Color8 {
+  __m256 r, g, b, a;
+};
+
+GIMBAL_AVX2 inline __m256 Saturate8(__m256 v) {
+  return _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+}
+
+GIMBAL_AVX2 inline __m256i Byte8(__m256 v) {
+  return _mm256_cvttps_epi32(
+      _mm256_add_ps(_mm256_mul_ps(Saturate8(v), _mm256_set1_ps(255.0f)), _mm256_set1_ps(0.5f)));
+}
+
+GIMBAL_AVX2 inline __m256i PackPixels8(const Color8& c) {
+  return _mm256_or_si256(
+      _mm256_or_si256(Byte8(c.r), _mm256_slli_epi32(Byte8(c.g), 8)),
+      _mm256_or_si256(_mm256_slli_epi32(Byte8(c.b), 16), _mm256_slli_epi32(Byte8(c.a), 24)));
+}
+
+GIMBAL_AVX2 inline __m256 Channel8(__m256i t, int shift) {
+  const __m256i c = _mm256_and_si256(_mm256_srli_epi32(t, shift), _mm256_set1_epi32(0xFF));
+  return _mm256_mul_ps(_mm256_cvtepi32_ps(c), _mm256_set1_ps(1.0f / 255.0f));
+}
+
+GIMBAL_AVX2 inline Color8 UnpackTexels8(__m256i t) {
+  return {
+      Channel8(t, 0), Channel8(t, 8), Channel8(t, 16),
+      _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(t, 24)), _mm256_set1_ps(1.0f / 255.0f))};
+}
+
+GIMBAL_AVX2 inline __m256i Lerp16(__m256i a, __m256i b, __m256i f) {
+  const __m256i g = _mm256_sub_epi16(_mm256_set1_epi16(256), f);
+  return _mm256_srli_epi16(_mm256_add_epi16(_mm256_mullo_epi16(a, g), _mm256_mullo_epi16(b, f)), 8);
+}
+
+// Each pixel's weight in its four 16-bit channels, for the low or high pixel pair of each
+// 128-bit half (the in-lane unpacks match the texels').
+GIMBAL_AVX2 inline __m256i Spread(__m256i f, bool high) {
+  const __m256i p = _mm256_packs_epi32(f, f);
+  const __m256i q = _mm256_unpacklo_epi16(p, p);
+  return high ? _mm256_unpackhi_epi32(q, q) : _mm256_unpacklo_epi32(q, q);
+}
+
+GIMBAL_AVX2 inline __m256i BilerpTexels8(__m256i t00, __m256i t10, __m256i t01, __m256i t11,
+                                         __m256i ax, __m256i ay) {
+  const __m256i z = _mm256_setzero_si256();
+  const __m256i fxLo = Spread(ax, false), fxHi = Spread(ax, true);
+  const __m256i fyLo = Spread(ay, false), fyHi = Spread(ay, true);
+  const __m256i lo =
+      Lerp16(Lerp16(_mm256_unpacklo_epi8(t00, z), _mm256_unpacklo_epi8(t10, z), fxLo),
+             Lerp16(_mm256_unpacklo_epi8(t01, z), _mm256_unpacklo_epi8(t11, z), fxLo), fyLo);
+  const __m256i hi =
+      Lerp16(Lerp16(_mm256_unpackhi_epi8(t00, z), _mm256_unpackhi_epi8(t10, z), fxHi),
+             Lerp16(_mm256_unpackhi_epi8(t01, z), _mm256_unpackhi_epi8(t11, z), fxHi), fyHi);
+  return _mm256_packus_epi16(lo, hi);
+}
+
+GIMBAL_AVX2 inline __m256i Floor8(__m256 v) {
+  const __m256i t = _mm256_cvttps_epi32(v);
+  return _mm256_add_epi32(t,
+                          _mm256_castps_si256(_mm256_cmp_ps(_mm256_cvtepi32_ps(t), v, _CMP_GT_OQ)));
+}
+
+GIMBAL_AVX2 inline __m256i MipLevel8(__m256 rho2, int levels) {
+  if (levels <= 1) return _mm256_setzero_si256();
+  const __m256i bits = _mm256_castps_si256(rho2);
+  const __m256 exponent =
+      _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(127)));
+  const __m256 mantissa =
+      _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(bits, _mm256_set1_epi32(0x7FFFFF))),
+                    _mm256_set1_ps(1.0f / 8388608.0f));
+  const __m256 log2Rho2 = _mm256_add_ps(exponent, mantissa);
+  const __m256i level = _mm256_cvttps_epi32(
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), log2Rho2), _mm256_set1_ps(0.5f)));
+  const __m256i clamped = _mm256_min_epi32(level, _mm256_set1_epi32(levels - 1));
+  const __m256i magnified =
+      _mm256_castps_si256(_mm256_cmp_ps(rho2, _mm256_set1_ps(2.0f), _CMP_GT_OQ));
+  return _mm256_and_si256(clamped, magnified);
+}
+
+// Texel coordinates with 8 fractional bits (FetchQuad's).
+GIMBAL_AVX2 inline __m256i TexelCoord8(__m256 c, int n) {
+  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(c, _mm256_set1_ps(float(n))), _mm256_set1_ps(0.5f));
+  const __m256 limited =
+      _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-kTexelLimit)), _mm256_set1_ps(kTexelLimit));
+  return Floor8(_mm256_mul_ps(limited, _mm256_set1_ps(256.0f)));
+}
+
+// WrapCoord for repeat over a power of two, or clamp.
+GIMBAL_AVX2 inline __m256i Wrap8(__m256i i, WrapMode mode, int n) {
+  const __m256i top = _mm256_set1_epi32(n - 1);
+  if (mode == WrapMode::Repeat) return _mm256_and_si256(i, top);
+  return _mm256_min_epi32(_mm256_max_epi32(i, _mm256_setzero_si256()), top);
+}
+
+inline bool SimdAxis(WrapMode mode, int n) {
+  return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
+}
+
+// The texels at `index` and index + 1 for the eight lanes, as two vectors: four 64-bit loads for
+// lanes 0, 1, 4, 5 and four for lanes 2, 3, 6, 7, so that the in-lane shuffles that split the
+// pairs give the lanes back in order.
+GIMBAL_AVX2 inline void GatherPairs(const uint32_t* texels, __m256i index, __m256i& first,
+                                    __m256i& second) {
+  const __m256i order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+  const __m256i p = _mm256_permutevar8x32_epi32(index, order);
+  const auto* base = reinterpret_cast<const long long*>(texels);
+  const __m256 a = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_castsi256_si128(p), 4));
+  const __m256 b =
+      _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_extracti128_si256(p, 1), 4));
+  first = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
+  second = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
+}
+
+// SampleTexel4 for eight lanes; `active` lanes only.
+GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256 dudx,
+                                        __m256 dvdx, __m256 dudy, __m256 dvdy, int active) {
+  const int levels = static_cast<int>(tex.levels.size());
+  const __m256 w0 = _mm256_set1_ps(float(tex.levels[0].width));
+  const __m256 h0 = _mm256_set1_ps(float(tex.levels[0].height));
+  const __m256 sx = _mm256_mul_ps(dudx, w0), tx = _mm256_mul_ps(dvdx, h0);
+  const __m256 sy = _mm256_mul_ps(dudy, w0), ty = _mm256_mul_ps(dvdy, h0);
+  const __m256 rx = _mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(tx, tx));
+  const __m256 ry = _mm256_add_ps(_mm256_mul_ps(sy, sy), _mm256_mul_ps(ty, ty));
+  // std::max(rx, ry) is rx < ry ? ry : rx; _mm256_max_ps(ry, rx) returns rx when unordered.
+  const __m256i level = MipLevel8(_mm256_max_ps(ry, rx), levels);
+  alignas(32) int32_t lv[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lv), level);
+  const int first = std::countr_zero(unsigned(active));
+  const int same = Mask(_mm256_cmpeq_epi32(level, _mm256_set1_epi32(lv[first])));
+  const Texture::Level& l0 = tex.levels[size_t(lv[first])];
+  if ((same & active) == active && (l0.width & (l0.width - 1)) == 0 &&
+      SimdAxis(tex.wrapU, l0.width) && SimdAxis(tex.wrapV, l0.height)) {
+    // One level for all lanes: addresses across the lanes, then four gathers.
+    const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
+    const __m256i one = _mm256_set1_epi32(1), mask8 = _mm256_set1_epi32(0xFF);
+    const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
+    const __m256i xa = Wrap8(x0, tex.wrapU, l0.width);
+    const __m256i xb = Wrap8(_mm256_add_epi32(x0, one), tex.wrapU, l0.width);
+    const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
+    const __m256i ya = _mm256_sll_epi32(Wrap8(y0, tex.wrapV, l0.height), shift);
+    const __m256i yb =
+        _mm256_sll_epi32(Wrap8(_mm256_add_epi32(y0, one), tex.wrapV, l0.height), shift);
+    const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
+    const __m256i i0 = _mm256_add_epi32(ya, xa), i1 = _mm256_add_epi32(yb, xa);
+    __m256i t00, t10, t01, t11;
+    if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
+      // Every lane's two texels of a row are neighbours in memory: one 64-bit load each.
+      GatherPairs(l0.texels.data(), i0, t00, t10);
+      GatherPairs(l0.texels.data(), i1, t01, t11);
+    } else {
+      const auto* base = reinterpret_cast<const int*>(l0.texels.data());
+      t00 = _mm256_i32gather_epi32(base, i0, 4);
+      t10 = _mm256_i32gather_epi32(base, _mm256_add_epi32(ya, xb), 4);
+      t01 = _mm256_i32gather_epi32(base, i1, 4);
+      t11 = _mm256_i32gather_epi32(base, _mm256_add_epi32(yb, xb), 4);
+    }
+    return BilerpTexels8(t00, t10, t01, t11, ax, ay);
+  }
+  // Lanes in different levels, or addressing that needs a division: lane by lane.
+  alignas(32) float us[8], vs[8];
+  alignas(32) uint32_t t00[8], t10[8], t01[8], t11[8];
+  alignas(32) int32_t ax[8], ay[8];
+  _mm256_store_ps(us, u);
+  _mm256_store_ps(vs, v);
+  for (int i = 0; i < 8; ++i) {
+    if ((active & (1 << i)) == 0) {
+      t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
+      ax[i] = ay[i] = 0;
+      continue;
+    }
+    const TexelQuad p = FetchQuad(tex, tex.levels[size_t(lv[i])], us[i], vs[i]);
+    t00[i] = p.t00;
+    t10[i] = p.t10;
+    t01[i] = p.t01;
+    t11[i] = p.t11;
+    ax[i] = p.ax;
+    ay[i] = p.ay;
+  }
+  return BilerpTexels8(_mm256_load_si256(reinterpret_cast<const __m256i*>(t00)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t10)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t01)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t11)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(ax)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(ay)));
+}
+
+GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
+  return _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(g), _mm256_mul_ps(c, wd)), invW);
+}
+
+// Fragment::Sample across the lanes.
+GIMBAL_AVX2 inline Color8 Sample8(const Fragment8& q, const Texture& tex, int set, int active) {
+  const TriSetup& t = *q.f.tri;
+  const uv2& p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1;
+  const uv2& p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1;
+  const uv2& p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
+  const __m256 u = Mix(q, p0.u, p1.u, p2.u), v = Mix(q, p0.v, p1.v, p2.v);
+  const float* g = q.f.uvGrad[set];
+  const __m256 wx = _mm256_set1_ps(q.f.dWdx), wy = _mm256_set1_ps(q.f.dWdy);
+  return UnpackTexels8(
+      SampleTexel8(tex, u, v, Derivative(g[0], u, wx, q.invW), Derivative(g[2], v, wx, q.invW),
+                   Derivative(g[1], u, wy, q.invW), Derivative(g[3], v, wy, q.invW), active));
+}
+
+GIMBAL_AVX2 inline Color8 Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,
+                                   const __m256 specular[3], int active) {
+  const FrameMaterial& m = *q.f.material;
+  if (m.lightmap != nullptr && env.textures) {
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const Color8 c =
+        m.texture != nullptr ? Sample8(q, *m.texture, 0, active) : Color8{one, one, one, one};
+    const Color8 l = Sample8(q, *m.lightmap, 1, active);
+    return {_mm256_add_ps(_mm256_mul_ps(c.r, l.r), _mm256_set1_ps(m.colors.emissive.r)),
+            _mm256_add_ps(_mm256_mul_ps(c.g, l.g), _mm256_set1_ps(m.colors.emissive.g)),
+            _mm256_add_ps(_mm256_mul_ps(c.b, l.b), _mm256_set1_ps(m.colors.emissive.b)), c.a};
+  }
+  if (m.texture != nullptr && env.textures) {
+    const Color8 x = Sample8(q, *m.texture, 0, active);
+    return {_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
+            _mm256_add_ps(_mm256_mul_ps(diffuse.g, x.g), specular[1]),
+            _mm256_add_ps(_mm256_mul_ps(diffuse.b, x.b), specular[2]),
+            _mm256_mul_ps(diffuse.a, x.a)};
+  }
+  return {_mm256_add_ps(diffuse.r, specular[0]), _mm256_add_ps(diffuse.g, specular[1]),
+          _mm256_add_ps(diffuse.b, specular[2]), diffuse.a};
+}
+
+GIMBAL_AVX2 inline Color8 ShadeFlat8(const Fragment8& q, const ShadeEnv& env, int active) {
+  const LitColor& lit = q.f.tri->flat;
+  const Color8 d{_mm256_set1_ps(lit.diffuse.r), _mm256_set1_ps(lit.diffuse.g),
+                 _mm256_set1_ps(lit.diffuse.b), _mm256_set1_ps(lit.diffuse.a)};
+  const __m256 s[3] = {_mm256_set1_ps(lit.specular.r), _mm256_set1_ps(lit.specular.g),
+                       _mm256_set1_ps(lit.specular.b)};
+  return Surface8(q, env, d, s, active);
+}
+
+GIMBAL_AVX2 inline Color8 ShadeGouraud8(const Fragment8& q, const ShadeEnv& env, int active) {
+  const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
+  const Color8 d{
+      Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
+      Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
+  const __m256 s[3] = {Mix(q, a.specular.r, b.specular.r, c.specular.r),
+                       Mix(q, a.specular.g, b.specular.g, c.specular.g),
+                       Mix(q, a.specular.b, b.specular.b, c.specular.b)};
+  return Surface8(q, env, d, s, active);
+}
+
+// ----------------------------------------------------------------------------------------------
+// Rasterization (RasterSmallSse2 / RasterLargeSse2 / DepthTest4, eight lanes)
+
+// With a cut-out material, the lanes that pass the depth test also sample its texture's alpha.
+struct DepthTest8 {
+  __m256 zA, refX;
+  __m256i id8, tileX0;
+  const Texture* cut;
+  Fragment8 f;
+};
+
+GIMBAL_AVX2 inline void MakeDepthTest(DepthTest8& k, const TriSetup& t, uint32_t id, int tileX,
+                                      const FrameMaterial* cut) {
+  k.zA = _mm256_set1_ps(t.zA);
+  k.refX = _mm256_set1_ps(t.refX);
+  k.id8 = _mm256_set1_epi32(static_cast<int>(id));
+  k.tileX0 = _mm256_set1_epi32(tileX);
+  k.cut = cut != nullptr ? cut->texture : nullptr;
+  if (k.cut != nullptr) k.f.f.Begin(t, *cut);
+}
+
+GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, __m256 zRow, int x,
+                                   int y, float* d, uint32_t* i) {
+  const __m256 px =
+      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(gxs, k.tileX0)), _mm256_set1_ps(0.5f));
+  const __m256 z = _mm256_min_ps(
+      _mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(k.zA, _mm256_sub_ps(px, k.refX))),
+                    _mm256_setzero_ps()),
+      _mm256_set1_ps(1.0f));
+  const __m256 old = _mm256_load_ps(d);
+  __m256i pass = _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
+  if (Mask(pass) == 0) return;
+  if (k.cut != nullptr) {
+    At(k.f, x, y);
+    const __m256 alpha = Sample8(k.f, *k.cut, 0, Mask(pass)).a;
+    pass = _mm256_and_si256(
+        pass, _mm256_castps_si256(_mm256_cmp_ps(alpha, _mm256_set1_ps(0.5f), _CMP_GE_OQ)));
+    if (Mask(pass) == 0) return;
+  }
+  _mm256_store_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+  auto* ip = reinterpret_cast<__m256i*>(i);
+  _mm256_store_si256(ip, _mm256_blendv_epi8(_mm256_load_si256(ip), k.id8, pass));
+}
+
+}  // namespace
+
+GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* ids,
+                                 const FrameMaterial* cut) {
+  const int gx0 = (x0 - tileX0) & ~7, gx1 = x1 - tileX0;
+  const int64_t sx = int64_t(tileX0 + gx0) * kSubPixel + kSubPixel / 2;
+  __m256i lane[3], step8[3];
+  for (int k = 0; k < 3; ++k) {
+    const int32_t s = t.a[k] * kSubPixel;
+    lane[k] = _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(s));
+    step8[k] = _mm256_set1_epi32(8 * s);
+  }
+  const __m256i lo = _mm256_set1_epi32(x0 - tileX0 - 1), hi = _mm256_set1_epi32(x1 - tileX0 + 1);
+  DepthTest8 test;
+  MakeDepthTest(test, t, id, tileX0, cut);
+  for (int y = y0; y <= y1; ++y) {
+    const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+    __m256i e[3];
+    for (int k = 0; k < 3; ++k)
+      e[k] = _mm256_add_epi32(
+          _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy + t.c[k])), lane[k]);
+    const float dy = (float(y) + 0.5f) - t.refY;
+    const __m256 zRow = _mm256_set1_ps(t.z0 + t.zB * dy);
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    for (int gx = gx0; gx <= gx1; gx += 8) {
+      const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
+      const __m256i inRange =
+          _mm256_and_si256(_mm256_cmpgt_epi32(gxs, lo), _mm256_cmpgt_epi32(hi, gxs));
+      const __m256i inside = _mm256_andnot_si256(
+          _mm256_srai_epi32(_mm256_or_si256(_mm256_or_si256(e[0], e[1]), e[2]), 31), inRange);
+      for (int k = 0; k < 3; ++k) e[k] = _mm256_add_epi32(e[k], step8[k]);
+      if (Mask(inside) == 0) continue;
+      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
+                 ids + row + size_t(gx));
+    }
+  }
+}
+
+GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* ids,
+                                 const FrameMaterial* cut) {
+  DepthTest8 test;
+  MakeDepthTest(test, t, id, tileX0, cut);
+  for (int y = y0; y <= y1; ++y) {
+    int lo = 0, hi = 0;
+    if (!SpanOfRow(t, y, x0, x1, lo, hi)) continue;
+    const float dy = (float(y) + 0.5f) - t.refY;
+    const __m256 zRow = _mm256_set1_ps(t.z0 + t.zB * dy);
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    const int l = lo - tileX0, h = hi - tileX0;
+    const __m256i loV = _mm256_set1_epi32(l - 1), hiV = _mm256_set1_epi32(h + 1);
+    for (int gx = l & ~7; gx <= h; gx += 8) {
+      const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
+      const __m256i inside =
+          _mm256_and_si256(_mm256_cmpgt_epi32(gxs, loV), _mm256_cmpgt_epi32(hiV, gxs));
+      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
+                 ids + row + size_t(gx));
+    }
+  }
+}
+
+GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
+                                     const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
+                                     int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
+                                     uint32_t* color) {
+  const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
+  Fragment8 q;
+  bool begun = false;
+  size_t shaded = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    for (int gx = gx0; gx <= gx1; gx += 8) {
+      const __m256i hit = _mm256_cmpeq_epi32(
+          _mm256_load_si256(reinterpret_cast<const __m256i*>(ids + row + size_t(gx))), id8);
+      const int active = Mask(hit);
+      if (active == 0) continue;
+      if (!begun) {
+        q.f.Begin(t, m);
+        begun = true;
+      }
+      At(q, tileX0 + gx, y);
+      const __m256i packed = PackPixels8(shader == Shader8::Flat ? ShadeFlat8(q, env, active)
+                                                                 : ShadeGouraud8(q, env, active));
+      auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
+      _mm256_store_si256(dst, _mm256_blendv_epi8(_mm256_load_si256(dst), packed, hit));
+      shaded += size_t(std::popcount(unsigned(active)));
+    }
+  }
+  return shaded;
+}
+
+}  // namespace gimbal::detail
+
+#endif
