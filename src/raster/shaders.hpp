@@ -36,6 +36,9 @@ struct Fragment {
   float dWdx, dWdy;        // its screen gradients
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
   float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
+  // Per UV set: its texture (set 0: the diffuse one, set 1: the lightmap) is magnified at every
+  // pixel of the triangle, so every lookup uses level 0 (a conservative bound, see Begin).
+  bool levelZero[2];
 
   // The per-triangle constants, when the tile loop moves to another triangle.
   void Begin(const TriSetup& t, const FrameMaterial& m) {
@@ -49,10 +52,12 @@ struct Fragment {
     dLdy[0] = -(t.bB[0] + t.bB[1]);
     dWdx = dLdx[0] * t.invW[0] + dLdx[1] * t.invW[1] + dLdx[2] * t.invW[2];
     dWdy = dLdy[0] * t.invW[0] + dLdy[1] * t.invW[1] + dLdy[2] * t.invW[2];
+    levelZero[0] = levelZero[1] = false;
     if (m.texture == nullptr && m.lightmap == nullptr) return;
     for (int set = 0; set < 2; ++set) {
       float* g = uvGrad[set];
       g[0] = g[1] = g[2] = g[3] = 0.0f;
+      float maxU = 0.0f, maxV = 0.0f, minInvW = t.invW[0];
       for (int i = 0; i < 3; ++i) {
         const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
         const float qx = dLdx[i] * t.invW[i], qy = dLdy[i] * t.invW[i];
@@ -60,7 +65,25 @@ struct Fragment {
         g[1] += qy * uv.u;
         g[2] += qx * uv.v;
         g[3] += qy * uv.v;
+        maxU = std::max(maxU, std::fabs(uv.u));
+        maxV = std::max(maxV, std::fabs(uv.v));
+        minInvW = std::min(minInvW, t.invW[i]);
       }
+      const Texture* tex = set == 0 ? m.texture : m.lightmap;
+      if (tex == nullptr || !(minInvW > 0.0f)) continue;
+      // Inside the triangle u and v lie within their vertices' ranges and w = 1/W within theirs,
+      // so |du/dx| = |d(u/w)/dx - u dW/dx| w <= (|d(u/w)/dx| + max|u| |dW/dx|) max w, and
+      // likewise for the others. With 2% to spare for rounding, rho^2 <= 2 everywhere means
+      // MipLevel gives level 0 at every pixel.
+      const float maxW = 1.0f / minInvW;
+      auto bound = [&](float grad, float maxC, float dW) {
+        return (std::fabs(grad) + maxC * std::fabs(dW)) * maxW;
+      };
+      const float w0 = float(tex->levels[0].width), h0 = float(tex->levels[0].height);
+      const float ux = bound(g[0], maxU, dWdx) * w0, vx = bound(g[2], maxV, dWdx) * h0;
+      const float uy = bound(g[1], maxU, dWdy) * w0, vy = bound(g[3], maxV, dWdy) * h0;
+      const float rho2 = std::max(ux * ux + vx * vx, uy * uy + vy * vy);
+      levelZero[set] = tex->levels.size() == 1 || rho2 * 1.02f <= 2.0f;
     }
   }
   // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).

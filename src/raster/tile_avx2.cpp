@@ -171,9 +171,9 @@ GIMBAL_AVX2 inline void GatherPairs(const uint32_t* texels, __m256i index, __m25
 }
 
 // SampleTexel4 for eight lanes; `active` lanes only.
-GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256 dudx,
-                                        __m256 dvdx, __m256 dudy, __m256 dvdy, int active) {
-  const int levels = static_cast<int>(tex.levels.size());
+// The mip level of each lane from its uv derivatives (SampleTexel4's).
+GIMBAL_AVX2 inline __m256i LevelOf8(const Texture& tex, __m256 dudx, __m256 dvdx, __m256 dudy,
+                                    __m256 dvdy) {
   const __m256 w0 = _mm256_set1_ps(float(tex.levels[0].width));
   const __m256 h0 = _mm256_set1_ps(float(tex.levels[0].height));
   const __m256 sx = _mm256_mul_ps(dudx, w0), tx = _mm256_mul_ps(dvdx, h0);
@@ -181,12 +181,16 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   const __m256 rx = _mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(tx, tx));
   const __m256 ry = _mm256_add_ps(_mm256_mul_ps(sy, sy), _mm256_mul_ps(ty, ty));
   // std::max(rx, ry) is rx < ry ? ry : rx; _mm256_max_ps(ry, rx) returns rx when unordered.
-  const __m256i level = MipLevel8(_mm256_max_ps(ry, rx), levels);
-  alignas(32) int32_t lv[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(lv), level);
+  return MipLevel8(_mm256_max_ps(ry, rx), static_cast<int>(tex.levels.size()));
+}
+
+// SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
+GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
+                                        int active) {
   const int first = std::countr_zero(unsigned(active));
-  const int same = Mask(_mm256_cmpeq_epi32(level, _mm256_set1_epi32(lv[first])));
-  const Texture::Level& l0 = tex.levels[size_t(lv[first])];
+  const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
+  const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
+  const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
   if ((same & active) == active && (l0.width & (l0.width - 1)) == 0 &&
       SimdAxis(tex.wrapU, l0.width) && SimdAxis(tex.wrapV, l0.height)) {
     // One level for all lanes: addresses across the lanes, then four gathers.
@@ -218,7 +222,8 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   // Lanes in different levels, or addressing that needs a division: lane by lane.
   alignas(32) float us[8], vs[8];
   alignas(32) uint32_t t00[8], t10[8], t01[8], t11[8];
-  alignas(32) int32_t ax[8], ay[8];
+  alignas(32) int32_t ax[8], ay[8], lv[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lv), level);
   _mm256_store_ps(us, u);
   _mm256_store_ps(vs, v);
   for (int i = 0; i < 8; ++i) {
@@ -254,11 +259,14 @@ GIMBAL_AVX2 inline Color8 Sample8(const Fragment8& q, const Texture& tex, int se
   const uv2& p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1;
   const uv2& p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
   const __m256 u = Mix(q, p0.u, p1.u, p2.u), v = Mix(q, p0.v, p1.v, p2.v);
-  const float* g = q.f.uvGrad[set];
-  const __m256 wx = _mm256_set1_ps(q.f.dWdx), wy = _mm256_set1_ps(q.f.dWdy);
-  return UnpackTexels8(
-      SampleTexel8(tex, u, v, Derivative(g[0], u, wx, q.invW), Derivative(g[2], v, wx, q.invW),
-                   Derivative(g[1], u, wy, q.invW), Derivative(g[3], v, wy, q.invW), active));
+  __m256i level = _mm256_setzero_si256();
+  if (!q.f.levelZero[set]) {
+    const float* g = q.f.uvGrad[set];
+    const __m256 wx = _mm256_set1_ps(q.f.dWdx), wy = _mm256_set1_ps(q.f.dWdy);
+    level = LevelOf8(tex, Derivative(g[0], u, wx, q.invW), Derivative(g[2], v, wx, q.invW),
+                     Derivative(g[1], u, wy, q.invW), Derivative(g[3], v, wy, q.invW));
+  }
+  return UnpackTexels8(SampleTexel8(tex, u, v, level, active));
 }
 
 GIMBAL_AVX2 inline Color8 Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,

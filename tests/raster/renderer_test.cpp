@@ -543,9 +543,9 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
     Scene s = MakeBuiltinScene(name);
     Texture checker;
     checker.levels.resize(1);
-    checker.levels[0].width = 8;
-    checker.levels[0].height = 4;
-    for (uint32_t i = 0; i < 32; ++i)  // a quarter of the texels transparent
+    checker.levels[0].width = 64;  // minified in the distance, magnified near
+    checker.levels[0].height = 32;
+    for (uint32_t i = 0; i < 64 * 32; ++i)  // a quarter of the texels transparent
       checker.levels[0].texels.push_back((i % 4 == 1 ? 0x40000000u : 0xFF000000u) |
                                          (i * 0x0705F3u));
     checker.BuildMips();
@@ -561,6 +561,7 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
     for (Mesh& m : s.meshes) {
       m.uv1 = m.uv0;
       for (uv2& uv : m.uv1) uv = {uv.u * 1.7f - 0.3f, uv.v * 1.3f - 0.2f};  // beyond the edges
+      for (uv2& uv : m.uv0) uv = {uv.u * 9.0f, uv.v * 7.0f};  // repeated: minified far away
     }
     for (Shading sh :
          {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals}) {
