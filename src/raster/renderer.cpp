@@ -129,11 +129,17 @@ struct Renderer::Impl {
   struct VertexTask {
     uint32_t instance, begin, end;
   };
-  // Triangles [first, first + count) of one instance's mesh, all of one material. Chunks are
-  // set up on different threads, each writing its own: a cache line apart.
+  // Up to kTriangleChunk triangles of one instance's mesh, as runs of one material each (a level
+  // has thousands of small surfaces: the tiles walk every chunk's bins). Chunks are set up on
+  // different threads, each writing its own: a cache line apart.
+  struct Segment {
+    uint32_t first, count;  // triangles
+    int32_t material;
+  };
   struct alignas(64) Chunk {
-    uint32_t instance = 0, first = 0, count = 0;
-    int32_t material = 0;
+    uint32_t instance = 0, count = 0;
+    std::vector<Segment> segments;
+    int32_t material = 0;  // while setting up: the current segment's
     std::vector<TriSetup> tris;
     std::vector<Varying> clipped;
     std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
@@ -239,14 +245,23 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
       vertexTasks.push_back({id, b, std::min(n, b + kVertexChunk)});
     vertexCount += n;
 
+    const size_t firstChunk = chunkCount;
     auto addChunks = [&](uint32_t firstTri, uint32_t triCount, int material) {
-      for (uint32_t t = 0; t < triCount; t += kTriangleChunk) {
-        if (chunkCount == chunks.size()) chunks.emplace_back();
-        Chunk& c = chunks[chunkCount++];
-        c.instance = id;
-        c.first = firstTri + t;
-        c.count = std::min(kTriangleChunk, triCount - t);
-        c.material = MaterialSlot(material, scene.materials.size());
+      const int32_t slot = MaterialSlot(material, scene.materials.size());
+      while (triCount > 0) {
+        if (chunkCount == firstChunk || chunks[chunkCount - 1].count == kTriangleChunk) {
+          if (chunkCount == chunks.size()) chunks.emplace_back();
+          Chunk& c = chunks[chunkCount++];
+          c.instance = id;
+          c.count = 0;
+          c.segments.clear();
+        }
+        Chunk& c = chunks[chunkCount - 1];
+        const uint32_t take = std::min(triCount, kTriangleChunk - c.count);
+        c.segments.push_back({firstTri, take, slot});
+        c.count += take;
+        firstTri += take;
+        triCount -= take;
       }
     };
     const auto triangles = static_cast<uint32_t>(mesh.indices.size() / 3);
@@ -274,8 +289,9 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
       const InstanceWork& w = instances[chunk.instance];
       const auto& idx = w.mesh->indices;
       const size_t n = w.mesh->positions.size();
-      for (size_t i = size_t(chunk.first) * 3; i < (size_t(chunk.first) + chunk.count) * 3; ++i)
-        if (idx[i] < n) vertexMaterial[w.vertexBase + idx[i]] = chunk.material;
+      for (const Segment& g : chunk.segments)
+        for (size_t i = size_t(g.first) * 3; i < (size_t(g.first) + g.count) * 3; ++i)
+          if (idx[i] < n) vertexMaterial[w.vertexBase + idx[i]] = g.material;
     }
   }
 
@@ -518,39 +534,42 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
   const auto n = static_cast<uint32_t>(mesh.positions.size());
   const bool flat = options.shading == Shading::Flat;
   const float g = guard;
-  for (uint32_t t = chunk.first; t < chunk.first + chunk.count; ++t) {
-    const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
-    if (idx[0] >= n || idx[1] >= n || idx[2] >= n) {
-      ++chunk.culled;
-      continue;
-    }
-    const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
-                                           w.vertexBase + idx[2]};
-    const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
-    if (!Finite(p[0]) || !Finite(p[1]) || !Finite(p[2])) {
-      ++chunk.culled;
-      continue;
-    }
-    // Outside one of the frustum's planes entirely: nothing to draw.
-    auto outside = [](const point4& c) {
-      return (c.x < -c.w ? 1 : 0) | (c.x > c.w ? 2 : 0) | (c.y < -c.w ? 4 : 0) |
-             (c.y > c.w ? 8 : 0) | (c.z < 0.0f ? 16 : 0) | (c.z > c.w ? 32 : 0);
-    };
-    if ((outside(p[0]) & outside(p[1]) & outside(p[2])) != 0) {
-      ++chunk.culled;
-      continue;
-    }
-    const LitColor face = flat ? FaceColor(chunk, index[0], index[1], index[2]) : LitColor{};
-    auto needsClip = [g](const point4& c) {
-      return c.z < 0.0f || c.z > c.w || std::fabs(c.x) > g * c.w || std::fabs(c.y) > g * c.w;
-    };
-    if (!needsClip(p[0]) && !needsClip(p[1]) && !needsClip(p[2])) {
-      Emit(chunk, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face, options);
-    } else {
-      ClipAndEmit(chunk,
-                  {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
-                   ClipVertex{p[2], varyings[index[2]]}},
-                  face, options);
+  for (const Segment& segment : chunk.segments) {
+    chunk.material = segment.material;
+    for (uint32_t t = segment.first; t < segment.first + segment.count; ++t) {
+      const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
+      if (idx[0] >= n || idx[1] >= n || idx[2] >= n) {
+        ++chunk.culled;
+        continue;
+      }
+      const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
+                                             w.vertexBase + idx[2]};
+      const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
+      if (!Finite(p[0]) || !Finite(p[1]) || !Finite(p[2])) {
+        ++chunk.culled;
+        continue;
+      }
+      // Outside one of the frustum's planes entirely: nothing to draw.
+      auto outside = [](const point4& c) {
+        return (c.x < -c.w ? 1 : 0) | (c.x > c.w ? 2 : 0) | (c.y < -c.w ? 4 : 0) |
+               (c.y > c.w ? 8 : 0) | (c.z < 0.0f ? 16 : 0) | (c.z > c.w ? 32 : 0);
+      };
+      if ((outside(p[0]) & outside(p[1]) & outside(p[2])) != 0) {
+        ++chunk.culled;
+        continue;
+      }
+      const LitColor face = flat ? FaceColor(chunk, index[0], index[1], index[2]) : LitColor{};
+      auto needsClip = [g](const point4& c) {
+        return c.z < 0.0f || c.z > c.w || std::fabs(c.x) > g * c.w || std::fabs(c.y) > g * c.w;
+      };
+      if (!needsClip(p[0]) && !needsClip(p[1]) && !needsClip(p[2])) {
+        Emit(chunk, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face, options);
+      } else {
+        ClipAndEmit(chunk,
+                    {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
+                     ClipVertex{p[2], varyings[index[2]]}},
+                    face, options);
+      }
     }
   }
   // The chunk's arrays no longer grow: vertex indices become pointers.
