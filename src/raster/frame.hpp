@@ -32,6 +32,7 @@ struct FrameMaterial {
   const Texture* lightmap = nullptr;  // with uv1; such materials are not lit (baked light)
   bool vertexDiffuse = false;         // D3DMCS_COLOR1: the mesh's vertex colours are Cd
   bool alphaTest = false;             // the diffuse texture's alpha decides coverage
+  uint32_t emissiveBytes = 0;         // lightmapped: the emissive colour as bytes (alpha 0)
 };
 
 // A triangle ready for the tiles: fixed-point screen vertices (8 sub-pixel bits) with edge

@@ -220,6 +220,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.lightmap = texture(m.lightmap);
     f.vertexDiffuse = false;
     f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
+    f.emissiveBytes = Image::Pack(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
   }
 
   // Instances, their vertex ranges in the frame arrays, and the setup chunks.
@@ -829,7 +830,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           q.At(tileX0 + gx, y);
           __m128i packed;
           if constexpr (!std::is_void_v<Shader4>) {
-            packed = detail::PackPixels(Shader4::Shade4(q, env, active));
+            packed = Shader4::Shade4(q, env, active);
           } else {
             alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
             for (int i = 0; i < 4; ++i)

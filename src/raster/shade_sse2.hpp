@@ -227,8 +227,8 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
   return BilerpTexels(load(t00), load(t10), load(t01), load(t11), load(ax), load(ay));
 }
 
-// Fragment::Sample across the lanes.
-inline Color4x4 Sample4(const Fragment4& q, const Texture& tex, int set, int active) {
+// Fragment::SampleBytes across the lanes.
+inline __m128i SampleBytes4(const Fragment4& q, const Texture& tex, int set, int active) {
   const TriSetup& t = *q.f.tri;
   const uv2 &p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1, &p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1,
             &p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
@@ -238,38 +238,50 @@ inline Color4x4 Sample4(const Fragment4& q, const Texture& tex, int set, int act
   auto d = [&](float gi, __m128 c, __m128 wd) {
     return _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(gi), _mm_mul_ps(c, wd)), q.invW);
   };
-  return UnpackTexels(SampleTexel4(tex, u, v, d(g[0], u, wx), d(g[2], v, wx), d(g[1], u, wy),
-                                   d(g[3], v, wy), active));
+  return SampleTexel4(tex, u, v, d(g[0], u, wx), d(g[2], v, wx), d(g[1], u, wy), d(g[3], v, wy),
+                      active);
 }
 
-// Surface() across the lanes: `lit` holds the lit diffuse (r, g, b, a) and specular (r, g, b).
-__attribute__((always_inline)) inline Color4x4 Surface4(const Fragment4& q, const ShadeEnv& env,
-                                                        const Color4x4& diffuse,
-                                                        const __m128 specular[3], int active) {
+// ModulateTexels across the lanes.
+inline __m128i ModulateTexels4(__m128i c, __m128i l, uint32_t emissive) {
+  const __m128i z = _mm_setzero_si128(), half = _mm_set1_epi16(128);
+  auto modulate = [&](__m128i a, __m128i b) {  // 16-bit channels; a * b + 128 < 2^16
+    const __m128i x = _mm_add_epi16(_mm_mullo_epi16(a, b), half);
+    return _mm_srli_epi16(_mm_add_epi16(x, _mm_srli_epi16(x, 8)), 8);
+  };
+  const __m128i m = _mm_packus_epi16(modulate(_mm_unpacklo_epi8(c, z), _mm_unpacklo_epi8(l, z)),
+                                     modulate(_mm_unpackhi_epi8(c, z), _mm_unpackhi_epi8(l, z)));
+  const __m128i alpha = _mm_set1_epi32(static_cast<int>(0xFF000000u));
+  const __m128i lit = _mm_adds_epu8(m, _mm_set1_epi32(static_cast<int>(emissive)));
+  return _mm_or_si128(_mm_andnot_si128(alpha, lit), _mm_and_si128(alpha, c));
+}
+
+// Surface() across the lanes, packed: `lit` holds the lit diffuse (r, g, b, a) and specular
+// (r, g, b).
+__attribute__((always_inline)) inline __m128i Surface4(const Fragment4& q, const ShadeEnv& env,
+                                                       const Color4x4& diffuse,
+                                                       const __m128 specular[3], int active) {
   const FrameMaterial& m = *q.f.material;
   if (m.lightmap != nullptr && env.textures) {
-    Color4x4 c = m.texture != nullptr ? Sample4(q, *m.texture, 0, active)
-                                      : Color4x4{_mm_set1_ps(1.0f), _mm_set1_ps(1.0f),
-                                                 _mm_set1_ps(1.0f), _mm_set1_ps(1.0f)};
-    const Color4x4 l = Sample4(q, *m.lightmap, 1, active);
-    return {_mm_add_ps(_mm_mul_ps(c.r, l.r), _mm_set1_ps(m.colors.emissive.r)),
-            _mm_add_ps(_mm_mul_ps(c.g, l.g), _mm_set1_ps(m.colors.emissive.g)),
-            _mm_add_ps(_mm_mul_ps(c.b, l.b), _mm_set1_ps(m.colors.emissive.b)), c.a};
+    const __m128i c =
+        m.texture != nullptr ? SampleBytes4(q, *m.texture, 0, active) : _mm_set1_epi32(-1);
+    return ModulateTexels4(c, SampleBytes4(q, *m.lightmap, 1, active), m.emissiveBytes);
   }
   if (m.texture != nullptr && env.textures) {
-    const Color4x4 x = Sample4(q, *m.texture, 0, active);
-    return {_mm_add_ps(_mm_mul_ps(diffuse.r, x.r), specular[0]),
-            _mm_add_ps(_mm_mul_ps(diffuse.g, x.g), specular[1]),
-            _mm_add_ps(_mm_mul_ps(diffuse.b, x.b), specular[2]), _mm_mul_ps(diffuse.a, x.a)};
+    const Color4x4 x = UnpackTexels(SampleBytes4(q, *m.texture, 0, active));
+    return PackPixels({_mm_add_ps(_mm_mul_ps(diffuse.r, x.r), specular[0]),
+                       _mm_add_ps(_mm_mul_ps(diffuse.g, x.g), specular[1]),
+                       _mm_add_ps(_mm_mul_ps(diffuse.b, x.b), specular[2]),
+                       _mm_mul_ps(diffuse.a, x.a)});
   }
   // Combine with a white texel: the multiplications by 1 are exact.
-  return {_mm_add_ps(diffuse.r, specular[0]), _mm_add_ps(diffuse.g, specular[1]),
-          _mm_add_ps(diffuse.b, specular[2]), diffuse.a};
+  return PackPixels({_mm_add_ps(diffuse.r, specular[0]), _mm_add_ps(diffuse.g, specular[1]),
+                     _mm_add_ps(diffuse.b, specular[2]), diffuse.a});
 }
 
 struct FlatShader4 {
-  __attribute__((always_inline)) static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env,
-                                                        int active) {
+  __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
+                                                       int active) {
     const LitColor& lit = q.f.tri->flat;
     const Color4x4 d{_mm_set1_ps(lit.diffuse.r), _mm_set1_ps(lit.diffuse.g),
                      _mm_set1_ps(lit.diffuse.b), _mm_set1_ps(lit.diffuse.a)};
@@ -280,8 +292,8 @@ struct FlatShader4 {
 };
 
 struct GouraudShader4 {
-  __attribute__((always_inline)) static Color4x4 Shade4(const Fragment4& q, const ShadeEnv& env,
-                                                        int active) {
+  __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
+                                                       int active) {
     const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
     const Color4x4 d{
         q.Mix(a.diffuse.r, b.diffuse.r, c.diffuse.r), q.Mix(a.diffuse.g, b.diffuse.g, c.diffuse.g),

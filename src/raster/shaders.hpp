@@ -108,15 +108,15 @@ struct Fragment {
     return {p.u * b[0] + q.u * b[1] + r.u * b[2], p.v * b[0] + q.v * b[1] + r.v * b[2]};
   }
   // A texture lookup with the uv footprint derived analytically from the triangle's planes:
-  // d(u)/dx = (d(u/w)/dx - u * d(1/w)/dx) / (1/w).
-  color4 Sample(const Texture& tex, int set) const {
+  // d(u)/dx = (d(u/w)/dx - u * d(1/w)/dx) / (1/w). The filtered texel's bytes, or as a colour.
+  uint32_t SampleBytes(const Texture& tex, int set) const {
     const uv2 uv = MixUv(set == 0 ? &Varying::uv0 : &Varying::uv1);
     const float* g = uvGrad[set];
     const float inv = invW;
-    return Image::Unpack(SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv,
-                                     (g[2] - uv.v * dWdx) * inv, (g[1] - uv.u * dWdy) * inv,
-                                     (g[3] - uv.v * dWdy) * inv));
+    return SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv, (g[2] - uv.v * dWdx) * inv,
+                       (g[1] - uv.u * dWdy) * inv, (g[3] - uv.v * dWdy) * inv);
   }
+  color4 Sample(const Texture& tex, int set) const { return Image::Unpack(SampleBytes(tex, set)); }
 };
 
 // The colour of a lit fragment after texturing.
@@ -124,11 +124,9 @@ __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const Sh
                                                      const LitColor& lit) {
   const FrameMaterial& m = *f.material;
   if (m.lightmap != nullptr && env.textures) {
-    color4 c = m.texture != nullptr ? f.Sample(*m.texture, 0) : color4::White;
-    const color4 l = f.Sample(*m.lightmap, 1);
-    return color4(c.r * l.r + m.colors.emissive.r, c.g * l.g + m.colors.emissive.g,
-                  c.b * l.b + m.colors.emissive.b, c.a)
-        .Saturated();
+    // In bytes (ModulateTexels); Pack(Unpack(b)) gives b back.
+    const uint32_t c = m.texture != nullptr ? f.SampleBytes(*m.texture, 0) : 0xFFFFFFFFu;
+    return Image::Unpack(ModulateTexels(c, f.SampleBytes(*m.lightmap, 1), m.emissiveBytes));
   }
   if (m.texture != nullptr && env.textures) return Combine(lit, f.Sample(*m.texture, 0));
   return Combine(lit, color4::White);

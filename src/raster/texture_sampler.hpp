@@ -49,6 +49,19 @@ inline uint32_t LerpTexel(uint32_t a, uint32_t b, uint32_t f) {
   return rb | (ag << 8);
 }
 
+// A lightmapped surface's colour from its texel c and lightmap texel l, in bytes as texture
+// combiners do it: c * l / 255 per channel, rounded, plus the emissive bytes, saturated; the
+// alpha is the texel's.
+inline uint32_t ModulateTexels(uint32_t c, uint32_t l, uint32_t emissive) {
+  uint32_t out = c & 0xFF000000u;
+  for (int shift = 0; shift < 24; shift += 8) {
+    const uint32_t x = ((c >> shift) & 0xFFu) * ((l >> shift) & 0xFFu) + 128u;
+    const uint32_t m = ((x + (x >> 8)) >> 8) + ((emissive >> shift) & 0xFFu);
+    out |= std::min(m, 255u) << shift;
+  }
+  return out;
+}
+
 // The nearest mip level to lambda = log2(rho), from rho^2: level = floor(lambda + 1/2), with
 // log2 of the mantissa approximated linearly (as GPUs and llvmpipe do).
 inline int MipLevel(float rho2, int levels) {

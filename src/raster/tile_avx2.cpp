@@ -252,8 +252,9 @@ GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) 
   return _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(g), _mm256_mul_ps(c, wd)), invW);
 }
 
-// Fragment::Sample across the lanes.
-GIMBAL_AVX2 inline Color8 Sample8(const Fragment8& q, const Texture& tex, int set, int active) {
+// Fragment::SampleBytes across the lanes.
+GIMBAL_AVX2 inline __m256i SampleBytes8(const Fragment8& q, const Texture& tex, int set,
+                                        int active) {
   const TriSetup& t = *q.f.tri;
   const uv2& p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1;
   const uv2& p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1;
@@ -266,33 +267,46 @@ GIMBAL_AVX2 inline Color8 Sample8(const Fragment8& q, const Texture& tex, int se
     level = LevelOf8(tex, Derivative(g[0], u, wx, q.invW), Derivative(g[2], v, wx, q.invW),
                      Derivative(g[1], u, wy, q.invW), Derivative(g[3], v, wy, q.invW));
   }
-  return UnpackTexels8(SampleTexel8(tex, u, v, level, active));
+  return SampleTexel8(tex, u, v, level, active);
 }
 
-GIMBAL_AVX2 inline Color8 Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,
-                                   const __m256 specular[3], int active) {
+GIMBAL_AVX2 inline __m256i Modulate16(__m256i a, __m256i b) {  // a * b + 128 < 2^16
+  const __m256i x = _mm256_add_epi16(_mm256_mullo_epi16(a, b), _mm256_set1_epi16(128));
+  return _mm256_srli_epi16(_mm256_add_epi16(x, _mm256_srli_epi16(x, 8)), 8);
+}
+
+// ModulateTexels across the lanes.
+GIMBAL_AVX2 inline __m256i ModulateTexels8(__m256i c, __m256i l, uint32_t emissive) {
+  const __m256i z = _mm256_setzero_si256();
+  const __m256i m =
+      _mm256_packus_epi16(Modulate16(_mm256_unpacklo_epi8(c, z), _mm256_unpacklo_epi8(l, z)),
+                          Modulate16(_mm256_unpackhi_epi8(c, z), _mm256_unpackhi_epi8(l, z)));
+  const __m256i lit = _mm256_adds_epu8(m, _mm256_set1_epi32(static_cast<int>(emissive)));
+  const __m256i alpha = _mm256_set1_epi32(static_cast<int>(0xFF000000u));
+  return _mm256_blendv_epi8(lit, c, alpha);
+}
+
+// Surface4 for eight lanes, packed.
+GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,
+                                    const __m256 specular[3], int active) {
   const FrameMaterial& m = *q.f.material;
   if (m.lightmap != nullptr && env.textures) {
-    const __m256 one = _mm256_set1_ps(1.0f);
-    const Color8 c =
-        m.texture != nullptr ? Sample8(q, *m.texture, 0, active) : Color8{one, one, one, one};
-    const Color8 l = Sample8(q, *m.lightmap, 1, active);
-    return {_mm256_add_ps(_mm256_mul_ps(c.r, l.r), _mm256_set1_ps(m.colors.emissive.r)),
-            _mm256_add_ps(_mm256_mul_ps(c.g, l.g), _mm256_set1_ps(m.colors.emissive.g)),
-            _mm256_add_ps(_mm256_mul_ps(c.b, l.b), _mm256_set1_ps(m.colors.emissive.b)), c.a};
+    const __m256i c =
+        m.texture != nullptr ? SampleBytes8(q, *m.texture, 0, active) : _mm256_set1_epi32(-1);
+    return ModulateTexels8(c, SampleBytes8(q, *m.lightmap, 1, active), m.emissiveBytes);
   }
   if (m.texture != nullptr && env.textures) {
-    const Color8 x = Sample8(q, *m.texture, 0, active);
-    return {_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
-            _mm256_add_ps(_mm256_mul_ps(diffuse.g, x.g), specular[1]),
-            _mm256_add_ps(_mm256_mul_ps(diffuse.b, x.b), specular[2]),
-            _mm256_mul_ps(diffuse.a, x.a)};
+    const Color8 x = UnpackTexels8(SampleBytes8(q, *m.texture, 0, active));
+    return PackPixels8({_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
+                        _mm256_add_ps(_mm256_mul_ps(diffuse.g, x.g), specular[1]),
+                        _mm256_add_ps(_mm256_mul_ps(diffuse.b, x.b), specular[2]),
+                        _mm256_mul_ps(diffuse.a, x.a)});
   }
-  return {_mm256_add_ps(diffuse.r, specular[0]), _mm256_add_ps(diffuse.g, specular[1]),
-          _mm256_add_ps(diffuse.b, specular[2]), diffuse.a};
+  return PackPixels8({_mm256_add_ps(diffuse.r, specular[0]), _mm256_add_ps(diffuse.g, specular[1]),
+                      _mm256_add_ps(diffuse.b, specular[2]), diffuse.a});
 }
 
-GIMBAL_AVX2 inline Color8 ShadeFlat8(const Fragment8& q, const ShadeEnv& env, int active) {
+GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, const ShadeEnv& env, int active) {
   const LitColor& lit = q.f.tri->flat;
   const Color8 d{_mm256_set1_ps(lit.diffuse.r), _mm256_set1_ps(lit.diffuse.g),
                  _mm256_set1_ps(lit.diffuse.b), _mm256_set1_ps(lit.diffuse.a)};
@@ -301,7 +315,7 @@ GIMBAL_AVX2 inline Color8 ShadeFlat8(const Fragment8& q, const ShadeEnv& env, in
   return Surface8(q, env, d, s, active);
 }
 
-GIMBAL_AVX2 inline Color8 ShadeGouraud8(const Fragment8& q, const ShadeEnv& env, int active) {
+GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, const ShadeEnv& env, int active) {
   const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
   const Color8 d{
       Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
@@ -346,7 +360,7 @@ GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, _
   if (Mask(pass) == 0) return;
   if (k.cut != nullptr) {
     At(k.f, x, y);
-    const __m256 alpha = Sample8(k.f, *k.cut, 0, Mask(pass)).a;
+    const __m256 alpha = UnpackTexels8(SampleBytes8(k.f, *k.cut, 0, Mask(pass))).a;
     pass = _mm256_and_si256(
         pass, _mm256_castps_si256(_mm256_cmp_ps(alpha, _mm256_set1_ps(0.5f), _CMP_GE_OQ)));
     if (Mask(pass) == 0) return;
@@ -438,8 +452,8 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
         begun = true;
       }
       At(q, tileX0 + gx, y);
-      const __m256i packed = PackPixels8(shader == Shader8::Flat ? ShadeFlat8(q, env, active)
-                                                                 : ShadeGouraud8(q, env, active));
+      const __m256i packed =
+          shader == Shader8::Flat ? ShadeFlat8(q, env, active) : ShadeGouraud8(q, env, active);
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_store_si256(dst, _mm256_blendv_epi8(_mm256_load_si256(dst), packed, hit));
       shaded += size_t(std::popcount(unsigned(active)));

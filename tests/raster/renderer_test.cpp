@@ -497,6 +497,46 @@ TEST(Renderer, CutOutTexturesDropTransparentTexelsBeforeTheDepthTest) {
   }
 }
 
+TEST(Renderer, LightmapsModulateTheTextureInBytes) {
+  // One-texel texture and lightmap: every pixel is round(c * l / 255) + emissive, saturated, per
+  // channel, with the texture's alpha, at every SIMD level.
+  auto solid = [](uint32_t texel) {
+    Texture t;
+    t.levels.resize(1);
+    t.levels[0].width = t.levels[0].height = 1;
+    t.levels[0].texels = {texel};
+    t.BuildMips();
+    return t;
+  };
+  Material m;
+  m.diffuseTexture = 0;
+  m.lightmap = 1;
+  m.emissive = color4(0, 0, 40.0f / 255.0f, 1);
+  Scene s = QuadScene(8, 8, 4, m);
+  s.meshes[0].uv1 = s.meshes[0].uv0;
+  s.textures = {solid(0), solid(0)};
+  for (SimdLevel level : {SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2}) {
+    if (!IsSupported(level)) continue;
+    RenderOptions o = Options(Shading::Gouraud);
+    o.simd = level;
+    Renderer r(o);
+    for (uint32_t c = 0; c < 256; c += 15) {
+      for (uint32_t l = 0; l < 256; l += 17) {
+        s.textures[0] = solid(0x80000000u | (c << 16) | ((255 - c) << 8) | c);
+        s.textures[1] = solid(0xFF000000u | (l << 16) | (l << 8) | (255 - l));
+        Image img;
+        r.Render(s, MakeView(FrontCamera(), kW, kH), img);
+        auto mod = [](uint32_t a, uint32_t b) {
+          return uint32_t(std::lround(double(a) * double(b) / 255.0));
+        };
+        const uint32_t want = 0x80000000u | (std::min(255u, mod(c, l) + 40u) << 16) |
+                              (mod(255 - c, l) << 8) | mod(c, 255 - l);
+        ASSERT_EQ(img.At(kW / 2, kH / 2), want) << ToString(level) << " c " << c << " l " << l;
+      }
+    }
+  }
+}
+
 TEST(Renderer, ImageOrientationMatchesTheWorld) {
   Material white;
   white.emissive = color4(1, 1, 1, 1);
