@@ -81,6 +81,17 @@ inline ScreenVertex Project(const point4& p, float halfW, float halfH) {
   return v;
 }
 
+// Whether a triangle whose three vertices all project (w > 0, near the screen) faces away or
+// has no area: with w > 0 everywhere its winding on screen is its true one, whatever clipping
+// it still needs. The same test as Emit's.
+inline bool CulledOnScreen(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
+                           CullMode cull) {
+  if (!a.ok || !b.ok || !c.ok) return false;
+  const int64_t area =
+      (int64_t(b.X) - a.X) * (int64_t(c.Y) - a.Y) - (int64_t(b.Y) - a.Y) * (int64_t(c.X) - a.X);
+  return area == 0 || (cull == CullMode::CCW && area < 0) || (cull == CullMode::CW && area > 0);
+}
+
 }  // namespace
 
 View MakeView(const Camera& camera, int width, int height) {
@@ -142,7 +153,16 @@ struct Renderer::Impl {
     int32_t material = 0;  // while setting up: the current segment's
     std::vector<TriSetup> tris;
     std::vector<Varying> clipped;
-    std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
+    // Binning: (tile, triangle) pairs as emitted, then grouped by tile in one array (per-tile
+    // vectors would put different chunks' small allocations side by side in the heap, and the
+    // threads writing them would share cache lines).
+    std::vector<uint64_t> pairs;     // tile << 32 | index into tris
+    std::vector<uint32_t> binStart;  // per tile, and one past the last: where its run starts
+    std::vector<uint32_t> binned;    // indices into tris by tile, in order within a tile
+    std::span<const uint32_t> Bin(int tile) const {
+      return {binned.data() + binStart[size_t(tile)],
+              binStart[size_t(tile) + 1] - binStart[size_t(tile)]};
+    }
     size_t clippedTriangles = 0, culled = 0;
   };
   struct WorkerScratch {
@@ -309,8 +329,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     Chunk& chunk = chunks[c];
     chunk.tris.clear();
     chunk.clipped.clear();
-    chunk.bins.resize(tiles);
-    for (auto& b : chunk.bins) b.clear();
+    chunk.pairs.clear();
+    chunk.binStart.assign(tiles + 1, 0);
     chunk.clippedTriangles = chunk.culled = 0;
   }
   tilePixels.assign(tiles, 0);
@@ -463,7 +483,7 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
   chunk.tris.push_back(t);
   for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
     for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
-      chunk.bins[size_t(ty) * size_t(tilesX) + size_t(tx)].push_back(local);
+      chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
 }
 
 void Renderer::Impl::ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri,
@@ -545,6 +565,10 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
       }
       const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
                                              w.vertexBase + idx[2]};
+      if (CulledOnScreen(screen[index[0]], screen[index[1]], screen[index[2]], options.cull)) {
+        ++chunk.culled;
+        continue;
+      }
       const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
       if (!Finite(p[0]) || !Finite(p[1]) || !Finite(p[2])) {
         ++chunk.culled;
@@ -573,6 +597,15 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
       }
     }
   }
+  // Group the pairs by tile (a counting sort, stable).
+  std::vector<uint32_t>& start = chunk.binStart;
+  for (const uint64_t pair : chunk.pairs) ++start[size_t(pair >> 32) + 1];
+  for (size_t t = 1; t < start.size(); ++t) start[t] += start[t - 1];
+  chunk.binned.resize(chunk.pairs.size());
+  for (const uint64_t pair : chunk.pairs)
+    chunk.binned[start[size_t(pair >> 32)]++] = uint32_t(pair);
+  for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
+  start[0] = 0;
   // The chunk's arrays no longer grow: vertex indices become pointers.
   for (TriSetup& tri : chunk.tris)
     for (int k = 0; k < 3; ++k) {
@@ -680,7 +713,7 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
-    for (const uint32_t local : chunk.bins[size_t(tile)]) {
+    for (const uint32_t local : chunk.Bin(tile)) {
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
@@ -798,7 +831,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   size_t shaded = 0;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
-    for (const uint32_t local : chunk.bins[size_t(tile)]) {
+    for (const uint32_t local : chunk.Bin(tile)) {
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
