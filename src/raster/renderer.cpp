@@ -31,6 +31,7 @@ using detail::kTileSize;
 constexpr uint32_t kVertexChunk = 8192;    // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;  // input triangles per setup task
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
+constexpr size_t kPrefetch = 6;  // triangles ahead in a tile's bin
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
 // Screen coordinates stay within +-kGuardPixels: the edge functions' products then fit int64
@@ -379,6 +380,13 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
       const LitColor lit = LightPoint(rig, colors, v.position, v.normal);
       v.diffuse = lit.diffuse;
       v.specular = lit.specular;
+      if (fm.texture == nullptr || !options.textures) {
+        // Untextured, the pixel is diffuse + specular: the sum interpolates as well as its
+        // terms, and a triangle with no specular left skips that interpolation.
+        v.diffuse = color4(v.diffuse.r + v.specular.r, v.diffuse.g + v.specular.g,
+                           v.diffuse.b + v.specular.b, v.diffuse.a);
+        v.specular = color3();
+      }
     }
   });
 }
@@ -607,11 +615,15 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
   // The chunk's arrays no longer grow: vertex indices become pointers.
-  for (TriSetup& tri : chunk.tris)
+  auto zero = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
+  for (TriSetup& tri : chunk.tris) {
     for (int k = 0; k < 3; ++k) {
       const uint32_t i = tri.vIndex[k];
       tri.v[k] = (i & kClippedVertex) != 0 ? &chunk.clipped[i & ~kClippedVertex] : &varyings[i];
     }
+    tri.noSpecular =
+        zero(tri.v[0]->specular) && zero(tri.v[1]->specular) && zero(tri.v[2]->specular);
+  }
 }
 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {
@@ -713,7 +725,17 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
-    for (const uint32_t local : chunk.Bin(tile)) {
+    const std::span<const uint32_t> bin = chunk.Bin(tile);
+    for (size_t i = 0; i < bin.size(); ++i) {
+      const uint32_t local = bin[i];
+      // A tile's triangles lie all over the chunk's array (written by the setup stage, out of
+      // the caches by now): fetch a few ahead, both cache lines of each.
+      if (i + kPrefetch < bin.size()) {
+        const char* ahead = reinterpret_cast<const char*>(&chunk.tris[bin[i + kPrefetch]]);
+        __builtin_prefetch(ahead);
+        __builtin_prefetch(ahead + 64);
+        __builtin_prefetch(ahead + 128);
+      }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);

@@ -320,6 +320,10 @@ GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, const ShadeEnv& env
   const Color8 d{
       Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
       Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
+  if (q.f.tri->noSpecular) {
+    const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    return Surface8(q, env, d, zero, active);  // x + 0 = x: the same bytes
+  }
   const __m256 s[3] = {Mix(q, a.specular.r, b.specular.r, c.specular.r),
                        Mix(q, a.specular.g, b.specular.g, c.specular.g),
                        Mix(q, a.specular.b, b.specular.b, c.specular.b)};
