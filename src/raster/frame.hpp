@@ -52,9 +52,8 @@ struct TriSetup {
   const Varying* v[3];
   uint32_t vIndex[3];  // before pointers are resolved: high bit = the chunk's clipped vertices
   int32_t material;
-  bool small;       // extents under 64 pixels: edge functions over its box fit in int32
-  bool noSpecular;  // the vertices' specular is 0 (so is its interpolation, exactly)
-  LitColor flat;    // flat shading: the triangle's colour
+  bool small;     // extents under 64 pixels: edge functions over its box fit in int32
+  LitColor flat;  // flat shading: the triangle's colour
 };
 
 inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0

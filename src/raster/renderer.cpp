@@ -615,15 +615,11 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
   // The chunk's arrays no longer grow: vertex indices become pointers.
-  auto zero = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
-  for (TriSetup& tri : chunk.tris) {
+  for (TriSetup& tri : chunk.tris)
     for (int k = 0; k < 3; ++k) {
       const uint32_t i = tri.vIndex[k];
       tri.v[k] = (i & kClippedVertex) != 0 ? &chunk.clipped[i & ~kClippedVertex] : &varyings[i];
     }
-    tri.noSpecular =
-        zero(tri.v[0]->specular) && zero(tri.v[1]->specular) && zero(tri.v[2]->specular);
-  }
 }
 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {

@@ -26,6 +26,7 @@ GIMBAL_AVX2 inline int Mask(__m256i m) { return _mm256_movemask_ps(_mm256_castsi
 
 struct Fragment8 {
   Fragment f;
+  bool noSpecular;  // the triangle's vertices have none (so its interpolation is exactly 0)
   __m256 b0, b1, b2, invW;
 };
 
@@ -320,7 +321,7 @@ GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, const ShadeEnv& env
   const Color8 d{
       Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
       Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
-  if (q.f.tri->noSpecular) {
+  if (q.noSpecular) {
     const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
     return Surface8(q, env, d, zero, active);  // x + 0 = x: the same bytes
   }
@@ -453,6 +454,8 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
       if (active == 0) continue;
       if (!begun) {
         q.f.Begin(t, m);
+        auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
+        q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
         begun = true;
       }
       At(q, tileX0 + gx, y);
