@@ -50,7 +50,6 @@ struct TriSetup {
   float bA[2], bB[2];
   float invW[3];
   const Varying* v[3];
-  uint32_t vIndex[3];  // before pointers are resolved: high bit = the chunk's clipped vertices
   int32_t material;
   bool small;     // extents under 64 pixels: edge functions over its box fit in int32
   LitColor flat;  // flat shading: the triangle's colour

@@ -154,6 +154,10 @@ struct Renderer::Impl {
     int32_t material = 0;  // while setting up: the current segment's
     std::vector<TriSetup> tris;
     std::vector<Varying> clipped;
+    struct Fixup {
+      uint32_t triangle, corner, vertex;  // tris[triangle].v[corner] = &clipped[vertex]
+    };
+    std::vector<Fixup> fixups;
     // Binning: (tile, triangle) pairs as emitted, then grouped by tile in one array (per-tile
     // vectors would put different chunks' small allocations side by side in the heap, and the
     // threads writing them would share cache lines).
@@ -330,6 +334,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     Chunk& chunk = chunks[c];
     chunk.tris.clear();
     chunk.clipped.clear();
+    chunk.fixups.clear();
     chunk.pairs.clear();
     chunk.binStart.assign(tiles + 1, 0);
     chunk.clippedTriangles = chunk.culled = 0;
@@ -442,7 +447,8 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
     return;
   }
 
-  TriSetup t;
+  const auto local = static_cast<uint32_t>(chunk.tris.size());
+  TriSetup& t = chunk.tris.emplace_back();
   for (int e = 0; e < 3; ++e) {
     // Edge e runs between the two vertices other than o[e], in positive order.
     const int a = o[(e + 1) % 3], b = o[(e + 2) % 3];
@@ -480,15 +486,17 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
   t.zB = static_cast<float>(dz1 * b1 + dz2 * b2);
   for (int k = 0; k < 3; ++k) {
     t.invW[k] = invW[o[k]];
-    t.vIndex[k] = index[size_t(o[k])];
-    t.v[k] = nullptr;
+    const uint32_t i = index[size_t(o[k])];
+    if ((i & kClippedVertex) == 0) {
+      t.v[k] = &varyings[i];
+    } else {  // chunk.clipped may still grow: a pointer once the chunk is done
+      t.v[k] = nullptr;
+      chunk.fixups.push_back({local, uint32_t(k), i & ~kClippedVertex});
+    }
   }
   t.material = chunk.material;
   t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
   t.flat = flat;
-
-  const auto local = static_cast<uint32_t>(chunk.tris.size());
-  chunk.tris.push_back(t);
   for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
     for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
       chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
@@ -614,12 +622,9 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
     chunk.binned[start[size_t(pair >> 32)]++] = uint32_t(pair);
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
-  // The chunk's arrays no longer grow: vertex indices become pointers.
-  for (TriSetup& tri : chunk.tris)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t i = tri.vIndex[k];
-      tri.v[k] = (i & kClippedVertex) != 0 ? &chunk.clipped[i & ~kClippedVertex] : &varyings[i];
-    }
+  // The chunk's arrays no longer grow: clipped vertices get their pointers.
+  for (const Chunk::Fixup& f : chunk.fixups)
+    chunk.tris[f.triangle].v[f.corner] = &chunk.clipped[f.vertex];
 }
 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {
