@@ -185,6 +185,41 @@ GIMBAL_AVX2 inline __m256i LevelOf8(const Texture& tex, __m256 dudx, __m256 dvdx
   return MipLevel8(_mm256_max_ps(ry, rx), static_cast<int>(tex.levels.size()));
 }
 
+// Texel i of a 16-texel window held as two vectors (i in [0, 15]).
+GIMBAL_AVX2 inline __m256i Pick16(__m256i lo, __m256i hi, __m256i i) {
+  return _mm256_blendv_epi8(_mm256_permutevar8x32_epi32(lo, i), _mm256_permutevar8x32_epi32(hi, i),
+                            _mm256_cmpgt_epi32(i, _mm256_set1_epi32(7)));
+}
+
+// The common magnified or near 1:1 case: all eight lanes read the same two texel rows (ya, yb:
+// row offsets), within 16 texels of the leftmost lane, with no wrap between a lane's two
+// columns. Then two loads per row and in-register permutes replace the gathers. (Along a row of
+// pixels u is monotonic, so the leftmost texel is lane 0's or lane 7's.)
+GIMBAL_AVX2 inline bool RowWindow(const Texture::Level& l, __m256i xa, __m256i xb, __m256i ya,
+                                  __m256i yb, __m256i& t00, __m256i& t10, __m256i& t01,
+                                  __m256i& t11) {
+  const int rowA = _mm256_cvtsi256_si32(ya), rowB = _mm256_cvtsi256_si32(yb);
+  const int base = std::min(_mm256_cvtsi256_si32(xa), _mm256_extract_epi32(xa, 7));
+  if (base < 0 || base + 16 > l.width) return false;
+  const __m256i d = _mm256_sub_epi32(xa, _mm256_set1_epi32(base));
+  const __m256i e = _mm256_add_epi32(d, _mm256_set1_epi32(1));
+  const __m256i ok = _mm256_and_si256(
+      _mm256_and_si256(_mm256_cmpeq_epi32(ya, _mm256_set1_epi32(rowA)),
+                       _mm256_cmpeq_epi32(yb, _mm256_set1_epi32(rowB))),
+      _mm256_and_si256(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, _mm256_set1_epi32(1))),
+                       _mm256_cmpeq_epi32(_mm256_min_epu32(d, _mm256_set1_epi32(14)), d)));
+  if (Mask(ok) != 0xFF) return false;
+  const auto* a = reinterpret_cast<const __m256i*>(l.texels.data() + rowA + base);
+  const auto* b = reinterpret_cast<const __m256i*>(l.texels.data() + rowB + base);
+  const __m256i a0 = _mm256_loadu_si256(a), a1 = _mm256_loadu_si256(a + 1);
+  const __m256i b0 = _mm256_loadu_si256(b), b1 = _mm256_loadu_si256(b + 1);
+  t00 = Pick16(a0, a1, d);
+  t10 = Pick16(a0, a1, e);
+  t01 = Pick16(b0, b1, d);
+  t11 = Pick16(b0, b1, e);
+  return true;
+}
+
 // SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
 GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
                                         int active) {
@@ -207,7 +242,9 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
     const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
     const __m256i i0 = _mm256_add_epi32(ya, xa), i1 = _mm256_add_epi32(yb, xa);
     __m256i t00, t10, t01, t11;
-    if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
+    if (RowWindow(l0, xa, xb, ya, yb, t00, t10, t01, t11)) {
+      // All from two rows of 16 texels.
+    } else if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
       // Every lane's two texels of a row are neighbours in memory: one 64-bit load each.
       GatherPairs(l0.texels.data(), i0, t00, t10);
       GatherPairs(l0.texels.data(), i1, t01, t11);
