@@ -31,7 +31,8 @@ using detail::kTileSize;
 constexpr uint32_t kVertexChunk = 8192;    // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;  // input triangles per setup task
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
-constexpr size_t kPrefetch = 6;  // triangles ahead in a tile's bin
+constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
+constexpr size_t kPrefetch = 6;                   // triangles ahead in a tile's bin
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
 // Screen coordinates stay within +-kGuardPixels: the edge functions' products then fit int64
@@ -52,10 +53,6 @@ Varying Lerp(const Varying& a, const Varying& b, float t) {
   r.diffuse = a.diffuse + (b.diffuse - a.diffuse) * t;
   r.specular = a.specular + (b.specular - a.specular) * t;
   return r;
-}
-
-bool Finite(const point4& p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w);
 }
 
 // A vertex after the divide by w and the viewport: fixed-point position, depth and 1/w. Not ok
@@ -80,6 +77,24 @@ inline ScreenVertex Project(const point4& p, float halfW, float halfH) {
   v.Y = _mm_cvt_ss2si(_mm_set_ss(sy * float(kSubPixel)));
   v.ok = true;
   return v;
+}
+
+// A clip-space vertex against the frustum, with the scalar comparisons across SSE2 lanes: bits
+// kOutside for the planes it is outside of (x < -w, x > w, y < -w, y > w, z < 0, z > w),
+// kNeedsClip when it is outside the near or far plane or the guard band (|x| or |y| > g w),
+// kNotFinite when a coordinate is NaN or infinite.
+constexpr int kOutside = 63, kNeedsClip = 64, kNotFinite = 128;
+
+inline int Classify(const point4& c, float g) {
+  const __m128 v = _mm_loadu_ps(&c.x);
+  const __m128 w = _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 3, 3, 3));
+  if (_mm_movemask_ps(_mm_cmpunord_ps(_mm_sub_ps(v, v), _mm_setzero_ps())) != 0) return kNotFinite;
+  // Lanes x, y, z (w's lane is masked off): -w, -w, 0 (z < 0 * w is z < 0).
+  const int below = _mm_movemask_ps(_mm_cmplt_ps(v, _mm_mul_ps(w, _mm_set_ps(0, 0, -1, -1)))) & 7;
+  const int above = _mm_movemask_ps(_mm_cmpgt_ps(v, w)) & 7;
+  const __m128 magnitude = _mm_andnot_ps(_mm_set1_ps(-0.0f), v);
+  const int guard = _mm_movemask_ps(_mm_cmpgt_ps(magnitude, _mm_mul_ps(_mm_set1_ps(g), w))) & 3;
+  return below | (above << 3) | (((below | above) & 4) != 0 || guard != 0 ? kNeedsClip : 0);
 }
 
 // Whether a triangle whose three vertices all project (w > 0, near the screen) faces away or
@@ -137,6 +152,7 @@ struct Renderer::Impl {
     const Mesh* mesh = nullptr;
     matrix4 toClip, toView, normalMatrix;
     uint32_t vertexBase = 0;
+    int32_t soleMaterial = kNoMaterial;  // the one material of all its triangles, or kMixed
   };
   struct VertexTask {
     uint32_t instance, begin, end;
@@ -274,6 +290,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     const size_t firstChunk = chunkCount;
     auto addChunks = [&](uint32_t firstTri, uint32_t triCount, int material) {
       const int32_t slot = MaterialSlot(material, scene.materials.size());
+      int32_t& sole = instances.back().soleMaterial;
+      sole = sole == kNoMaterial || sole == slot ? slot : kMixed;
       while (triCount > 0) {
         if (chunkCount == firstChunk || chunks[chunkCount - 1].count == kTriangleChunk) {
           if (chunkCount == chunks.size()) chunks.emplace_back();
@@ -310,9 +328,14 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins).
   if (options.shading == Shading::Gouraud) {
     vertexMaterial.assign(vertexCount, -1);
+    for (const InstanceWork& w : instances)  // one material: every vertex has it
+      if (w.soleMaterial >= 0)
+        std::fill_n(vertexMaterial.begin() + w.vertexBase, w.mesh->positions.size(),
+                    w.soleMaterial);
     for (size_t c = 0; c < chunkCount; ++c) {
       const Chunk& chunk = chunks[c];
       const InstanceWork& w = instances[chunk.instance];
+      if (w.soleMaterial != kMixed) continue;
       const auto& idx = w.mesh->indices;
       const size_t n = w.mesh->positions.size();
       for (const Segment& g : chunk.segments)
@@ -586,24 +609,14 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
         continue;
       }
       const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
-      if (!Finite(p[0]) || !Finite(p[1]) || !Finite(p[2])) {
-        ++chunk.culled;
-        continue;
-      }
-      // Outside one of the frustum's planes entirely: nothing to draw.
-      auto outside = [](const point4& c) {
-        return (c.x < -c.w ? 1 : 0) | (c.x > c.w ? 2 : 0) | (c.y < -c.w ? 4 : 0) |
-               (c.y > c.w ? 8 : 0) | (c.z < 0.0f ? 16 : 0) | (c.z > c.w ? 32 : 0);
-      };
-      if ((outside(p[0]) & outside(p[1]) & outside(p[2])) != 0) {
+      const int k0 = Classify(p[0], g), k1 = Classify(p[1], g), k2 = Classify(p[2], g);
+      // Not finite, or outside one of the frustum's planes entirely: nothing to draw.
+      if (((k0 | k1 | k2) & kNotFinite) != 0 || (k0 & k1 & k2 & kOutside) != 0) {
         ++chunk.culled;
         continue;
       }
       const LitColor face = flat ? FaceColor(chunk, index[0], index[1], index[2]) : LitColor{};
-      auto needsClip = [g](const point4& c) {
-        return c.z < 0.0f || c.z > c.w || std::fabs(c.x) > g * c.w || std::fabs(c.y) > g * c.w;
-      };
-      if (!needsClip(p[0]) && !needsClip(p[1]) && !needsClip(p[2])) {
+      if (((k0 | k1 | k2) & kNeedsClip) == 0) {
         Emit(chunk, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face, options);
       } else {
         ClipAndEmit(chunk,
