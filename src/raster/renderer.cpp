@@ -878,9 +878,12 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
       if (level >= SimdLevel::AVX2 && !std::is_void_v<Shader4>) {
         const auto kind = std::is_same_v<Shader, detail::FlatShader> ? detail::Shader8::Flat
                                                                      : detail::Shader8::Gouraud;
+        // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
+        const int left = std::max(t.minX, tileX0) - tileX0;
+        const int start = t.small ? std::min(left, kTileSize - 8) : left & ~7;
         shaded +=
-            detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, gx0 & ~7,
-                                      gx1, y0, y1, tileX0, tileY0, s.id.data(), s.color.data());
+            detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start, gx1,
+                                      y0, y1, tileX0, tileY0, s.id.data(), s.color.data());
         continue;
       }
       bool begun = false;

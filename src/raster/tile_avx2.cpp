@@ -397,19 +397,19 @@ GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, _
       _mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(k.zA, _mm256_sub_ps(px, k.refX))),
                     _mm256_setzero_ps()),
       _mm256_set1_ps(1.0f));
-  const __m256 old = _mm256_load_ps(d);
+  const __m256 old = _mm256_loadu_ps(d);
   __m256i pass = _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
-  if (Mask(pass) == 0) return;
-  if (k.cut != nullptr) {
+  if (k.cut != nullptr) {  // (otherwise no branch: an empty mask stores what was there)
+    if (Mask(pass) == 0) return;
     At(k.f, x, y);
     const __m256 alpha = UnpackTexels8(SampleBytes8(k.f, *k.cut, 0, Mask(pass))).a;
     pass = _mm256_and_si256(
         pass, _mm256_castps_si256(_mm256_cmp_ps(alpha, _mm256_set1_ps(0.5f), _CMP_GE_OQ)));
     if (Mask(pass) == 0) return;
   }
-  _mm256_store_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+  _mm256_storeu_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
   auto* ip = reinterpret_cast<__m256i*>(i);
-  _mm256_store_si256(ip, _mm256_blendv_epi8(_mm256_load_si256(ip), k.id8, pass));
+  _mm256_storeu_si256(ip, _mm256_blendv_epi8(_mm256_loadu_si256(ip), k.id8, pass));
 }
 
 }  // namespace
@@ -417,26 +417,31 @@ GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, _
 GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
                                  const FrameMaterial* cut) {
-  const int gx0 = (x0 - tileX0) & ~7, gx1 = x1 - tileX0;
+  // Groups from the box's left edge (not a multiple of 8: a box up to 8 wide is one group per
+  // row), kept inside the tile's row.
+  const int gx0 = std::min(x0 - tileX0, kTileSize - 8), gx1 = x1 - tileX0;
   const int64_t sx = int64_t(tileX0 + gx0) * kSubPixel + kSubPixel / 2;
-  __m256i lane[3], step8[3];
+  const int64_t sy0 = int64_t(y0) * kSubPixel + kSubPixel / 2;
+  // Edge values at the first group of row y0, then stepped: every value inside the box (and up
+  // to 7 pixels beyond it) fits in int32 (TriSetup::small), so the sums are exact.
+  __m256i row[3], down[3], step8[3];
   for (int k = 0; k < 3; ++k) {
     const int32_t s = t.a[k] * kSubPixel;
-    lane[k] = _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(s));
+    row[k] = _mm256_add_epi32(
+        _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy0 + t.c[k])),
+        _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(s)));
+    down[k] = _mm256_set1_epi32(t.b[k] * kSubPixel);
     step8[k] = _mm256_set1_epi32(8 * s);
   }
   const __m256i lo = _mm256_set1_epi32(x0 - tileX0 - 1), hi = _mm256_set1_epi32(x1 - tileX0 + 1);
   DepthTest8 test;
   MakeDepthTest(test, t, id, tileX0, cut);
   for (int y = y0; y <= y1; ++y) {
-    const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
-    __m256i e[3];
-    for (int k = 0; k < 3; ++k)
-      e[k] = _mm256_add_epi32(
-          _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy + t.c[k])), lane[k]);
+    __m256i e[3] = {row[0], row[1], row[2]};
+    for (int k = 0; k < 3; ++k) row[k] = _mm256_add_epi32(row[k], down[k]);
     const float dy = (float(y) + 0.5f) - t.refY;
     const __m256 zRow = _mm256_set1_ps(t.z0 + t.zB * dy);
-    const size_t row = size_t(y - tileY0) * kTileSize;
+    const size_t at = size_t(y - tileY0) * kTileSize;
     for (int gx = gx0; gx <= gx1; gx += 8) {
       const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
       const __m256i inRange =
@@ -444,9 +449,8 @@ GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
       const __m256i inside = _mm256_andnot_si256(
           _mm256_srai_epi32(_mm256_or_si256(_mm256_or_si256(e[0], e[1]), e[2]), 31), inRange);
       for (int k = 0; k < 3; ++k) e[k] = _mm256_add_epi32(e[k], step8[k]);
-      if (Mask(inside) == 0) continue;
-      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
-                 ids + row + size_t(gx));
+      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + at + size_t(gx),
+                 ids + at + size_t(gx));
     }
   }
 }
@@ -486,7 +490,7 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
     const size_t row = size_t(y - tileY0) * kTileSize;
     for (int gx = gx0; gx <= gx1; gx += 8) {
       const __m256i hit = _mm256_cmpeq_epi32(
-          _mm256_load_si256(reinterpret_cast<const __m256i*>(ids + row + size_t(gx))), id8);
+          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ids + row + size_t(gx))), id8);
       const int active = Mask(hit);
       if (active == 0) continue;
       if (!begun) {
@@ -499,7 +503,7 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
       const __m256i packed =
           shader == Shader8::Flat ? ShadeFlat8(q, env, active) : ShadeGouraud8(q, env, active);
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
-      _mm256_store_si256(dst, _mm256_blendv_epi8(_mm256_load_si256(dst), packed, hit));
+      _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
       shaded += size_t(std::popcount(unsigned(active)));
     }
   }

@@ -24,7 +24,7 @@ void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int
 // The shaders with an eight-lane form.
 enum class Shader8 { Flat, Gouraud };
 
-// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] (gx0 a multiple of 8) that the
+// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] (gx0 <= kTileSize - 8) that the
 // visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many.
 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
