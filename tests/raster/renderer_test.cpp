@@ -632,6 +632,72 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
   }
 }
 
+TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
+  // Small triangles with their vertices on pixel centres (edges through centres, where the
+  // top-left rule decides) and at random sub-pixel spots, each vertex its own colour: every
+  // SIMD raster path must give each pixel to the same triangle as the scalar reference.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.5f, 0.5f);
+  Scene s;
+  for (int variant = 0; variant < 2; ++variant) {
+    Mesh m;
+    const int cols = 40, rows = 30;
+    for (int j = 0; j < rows; ++j)
+      for (int i = 0; i < cols; ++i) {
+        const int step = 3 + (i + j) % 3;  // 3 to 5 pixels apart
+        float px = float(i * 4 + (j % 2)) - 0.5f * float(step % 2), py = float(j * 4);
+        if (variant == 1) {
+          px += jitter(rng);
+          py += jitter(rng);
+        }
+        const point3 p = PixelOnPlane(0, 0, 4.0f);
+        const point3 q = PixelOnPlane(1, 1, 4.0f);
+        m.positions.push_back(point3(p.x + (q.x - p.x) * px, p.y + (q.y - p.y) * py, 4.0f));
+        m.colors.push_back(color4(float(rng() % 256) / 255.0f, float(rng() % 256) / 255.0f,
+                                  float(rng() % 256) / 255.0f, 1));
+        m.normals.push_back(point3(0, 0, -1));
+      }
+    for (int j = 0; j + 1 < rows; ++j)
+      for (int i = 0; i + 1 < cols; ++i) {
+        const auto a = uint32_t(j * cols + i), b = a + 1, c = a + uint32_t(cols), d = c + 1;
+        // Rotated corner orders and both windings, so that each edge slot of the setup meets
+        // edges through pixel centres.
+        const uint32_t t[2][3] = {{a, b, c}, {b, d, c}};
+        for (int k = 0; k < 2; ++k) {
+          const int r = (i + 2 * j + k) % 3;
+          const bool flip = (i + j) % 4 == 0;
+          const uint32_t p0 = t[k][r], p1 = t[k][(r + 1) % 3], p2 = t[k][(r + 2) % 3];
+          m.indices.insert(m.indices.end(), {p0, flip ? p2 : p1, flip ? p1 : p2});
+        }
+      }
+    s.meshes.push_back(m);
+    s.instances.push_back({static_cast<int>(s.meshes.size()) - 1,
+                           matrix4::Translation(point3(0, 0, float(variant)))});
+  }
+  Material plain;  // the vertex colours, lit head-on by a white light (no specular)
+  plain.specular = color4(0, 0, 0, 1);
+  s.materials.push_back(plain);
+  s.lights.push_back(Light{});  // travelling +z, onto the normals -z
+  s.ambient = color4(0, 0, 0, 1);
+  RenderOptions o = Options(Shading::Gouraud);
+  o.cull = CullMode::None;
+  o.simd = SimdLevel::Scalar;
+  const View v = MakeView(FrontCamera(), kW, kH);
+  Image scalar;
+  Renderer(o).Render(s, v, scalar);
+  size_t distinct = 0;
+  for (size_t i = 1; i < scalar.pixels.size(); ++i)
+    distinct += scalar.pixels[i] != scalar.pixels[i - 1];
+  EXPECT_GT(distinct, size_t(kW * kH / 4));  // small triangles everywhere
+  for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
+    if (!IsSupported(level)) continue;
+    o.simd = level;
+    Image simd;
+    Renderer(o).Render(s, v, simd);
+    ASSERT_EQ(simd.pixels, scalar.pixels) << ToString(level);
+  }
+}
+
 TEST(Renderer, BadGeometryIsSkippedNotDrawnOrCrashed) {
   Mesh m;
   m.positions = {point3(-1, -1, 4), point3(0, 1, 4), point3(1, -1, 4), point3(NAN, 0, 4),
