@@ -867,7 +867,17 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   size_t shaded = 0;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
-    for (const uint32_t local : chunk.Bin(tile)) {
+    const std::span<const uint32_t> bin = chunk.Bin(tile);
+    for (size_t b = 0; b < bin.size(); ++b) {
+      const uint32_t local = bin[b];
+      // The triangles are in the cache from the raster pass, their vertices not (a mesh's
+      // vertices are all over its array): fetch those of a triangle a few ahead.
+      if (b + kPrefetch < bin.size()) {
+        for (const Varying* v : chunk.tris[bin[b + kPrefetch]].v) {
+          __builtin_prefetch(reinterpret_cast<const char*>(v));
+          __builtin_prefetch(reinterpret_cast<const char*>(v + 1) - 1);
+        }
+      }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
