@@ -95,9 +95,13 @@ GIMBAL_AVX2 inline __m256i Lerp16(__m256i a, __m256i b, __m256i f) {
 // Each pixel's weight in its four 16-bit channels, for the low or high pixel pair of each
 // 128-bit half (the in-lane unpacks match the texels').
 GIMBAL_AVX2 inline __m256i Spread(__m256i f, bool high) {
-  const __m256i p = _mm256_packs_epi32(f, f);
-  const __m256i q = _mm256_unpacklo_epi16(p, p);
-  return high ? _mm256_unpackhi_epi32(q, q) : _mm256_unpacklo_epi32(q, q);
+  // f < 256 in each 32-bit lane: its low byte, zero-extended, four times per pixel.
+  constexpr char z = char(0x80);
+  const __m256i lo = _mm256_setr_epi8(0, z, 0, z, 0, z, 0, z, 4, z, 4, z, 4, z, 4, z,  //
+                                      0, z, 0, z, 0, z, 0, z, 4, z, 4, z, 4, z, 4, z);
+  const __m256i hi = _mm256_setr_epi8(8, z, 8, z, 8, z, 8, z, 12, z, 12, z, 12, z, 12, z,  //
+                                      8, z, 8, z, 8, z, 8, z, 12, z, 12, z, 12, z, 12, z);
+  return _mm256_shuffle_epi8(f, high ? hi : lo);
 }
 
 GIMBAL_AVX2 inline __m256i BilerpTexels8(__m256i t00, __m256i t10, __m256i t01, __m256i t11,
@@ -114,10 +118,8 @@ GIMBAL_AVX2 inline __m256i BilerpTexels8(__m256i t00, __m256i t10, __m256i t01, 
   return _mm256_packus_epi16(lo, hi);
 }
 
-GIMBAL_AVX2 inline __m256i Floor8(__m256 v) {
-  const __m256i t = _mm256_cvttps_epi32(v);
-  return _mm256_add_epi32(t,
-                          _mm256_castps_si256(_mm256_cmp_ps(_mm256_cvtepi32_ps(t), v, _CMP_GT_OQ)));
+GIMBAL_AVX2 inline __m256i Floor8(__m256 v) {  // |v| < 2^31 (TexelCoord8 clamps)
+  return _mm256_cvttps_epi32(_mm256_floor_ps(v));
 }
 
 GIMBAL_AVX2 inline __m256i MipLevel8(__m256 rho2, int levels) {
@@ -191,26 +193,33 @@ GIMBAL_AVX2 inline __m256i Pick16(__m256i lo, __m256i hi, __m256i i) {
                             _mm256_cmpgt_epi32(i, _mm256_set1_epi32(7)));
 }
 
-// The common magnified or near 1:1 case: all eight lanes read the same two texel rows (ya, yb:
-// row offsets), within 16 texels of the leftmost lane, with no wrap between a lane's two
-// columns. Then two loads per row and in-register permutes replace the gathers. (Along a row of
-// pixels u is monotonic, so the leftmost texel is lane 0's or lane 7's.)
-GIMBAL_AVX2 inline bool RowWindow(const Texture::Level& l, __m256i xa, __m256i xb, __m256i ya,
-                                  __m256i yb, __m256i& t00, __m256i& t10, __m256i& t01,
+// The common magnified or near 1:1 case, from the unwrapped texel coordinates x0, y0: all eight
+// lanes on one texel row y0 (so the same two rows), and their columns within 16 texels of the
+// leftmost with no wrap or clamp among them. Then two loads per row and in-register permutes
+// replace the gathers, and no lane needs its own wrap. (Along a row of pixels u is monotonic,
+// so the leftmost is lane 0's or lane 7's; every lane is checked all the same.)
+GIMBAL_AVX2 inline bool RowWindow(const Texture& tex, const Texture::Level& l, __m256i x0,
+                                  __m256i y0, __m256i& t00, __m256i& t10, __m256i& t01,
                                   __m256i& t11) {
-  const int rowA = _mm256_cvtsi256_si32(ya), rowB = _mm256_cvtsi256_si32(yb);
-  const int base = std::min(_mm256_cvtsi256_si32(xa), _mm256_extract_epi32(xa, 7));
-  if (base < 0 || base + 16 > l.width) return false;
-  const __m256i d = _mm256_sub_epi32(xa, _mm256_set1_epi32(base));
-  const __m256i e = _mm256_add_epi32(d, _mm256_set1_epi32(1));
-  const __m256i ok = _mm256_and_si256(
-      _mm256_and_si256(_mm256_cmpeq_epi32(ya, _mm256_set1_epi32(rowA)),
-                       _mm256_cmpeq_epi32(yb, _mm256_set1_epi32(rowB))),
-      _mm256_and_si256(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, _mm256_set1_epi32(1))),
-                       _mm256_cmpeq_epi32(_mm256_min_epu32(d, _mm256_set1_epi32(14)), d)));
+  if (l.width < 16) return false;
+  const int row = _mm256_cvtsi256_si32(y0);
+  const int left = std::min(_mm256_cvtsi256_si32(x0), _mm256_extract_epi32(x0, 7));
+  const __m256i d = _mm256_sub_epi32(x0, _mm256_set1_epi32(left));
+  const __m256i ok =
+      _mm256_and_si256(_mm256_cmpeq_epi32(y0, _mm256_set1_epi32(row)),
+                       _mm256_cmpeq_epi32(_mm256_min_epu32(d, _mm256_set1_epi32(14)), d));
   if (Mask(ok) != 0xFF) return false;
-  const auto* a = reinterpret_cast<const __m256i*>(l.texels.data() + rowA + base);
-  const auto* b = reinterpret_cast<const __m256i*>(l.texels.data() + rowB + base);
+  // The window [left, left + 15] wrapped as one piece: repeat over a power of two moves it
+  // whole when it does not straddle the edge; clamp leaves it alone when it is inside.
+  const int base = tex.wrapU == WrapMode::Repeat ? left & (l.width - 1) : left;
+  if (base < 0 || base + 16 > l.width) return false;
+  const int rowA = WrapCoord(row, l.height, tex.wrapV),
+            rowB = WrapCoord(row + 1, l.height, tex.wrapV);
+  const auto* a = reinterpret_cast<const __m256i*>(l.texels.data() +
+                                                   size_t(rowA) * size_t(l.width) + size_t(base));
+  const auto* b = reinterpret_cast<const __m256i*>(l.texels.data() +
+                                                   size_t(rowB) * size_t(l.width) + size_t(base));
+  const __m256i e = _mm256_add_epi32(d, _mm256_set1_epi32(1));
   const __m256i a0 = _mm256_loadu_si256(a), a1 = _mm256_loadu_si256(a + 1);
   const __m256i b0 = _mm256_loadu_si256(b), b1 = _mm256_loadu_si256(b + 1);
   t00 = Pick16(a0, a1, d);
@@ -233,18 +242,18 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
     const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
     const __m256i one = _mm256_set1_epi32(1), mask8 = _mm256_set1_epi32(0xFF);
     const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
+    const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
+    __m256i t00, t10, t01, t11;
+    if (RowWindow(tex, l0, x0, y0, t00, t10, t01, t11))
+      return BilerpTexels8(t00, t10, t01, t11, ax, ay);
     const __m256i xa = Wrap8(x0, tex.wrapU, l0.width);
     const __m256i xb = Wrap8(_mm256_add_epi32(x0, one), tex.wrapU, l0.width);
     const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
     const __m256i ya = _mm256_sll_epi32(Wrap8(y0, tex.wrapV, l0.height), shift);
     const __m256i yb =
         _mm256_sll_epi32(Wrap8(_mm256_add_epi32(y0, one), tex.wrapV, l0.height), shift);
-    const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
     const __m256i i0 = _mm256_add_epi32(ya, xa), i1 = _mm256_add_epi32(yb, xa);
-    __m256i t00, t10, t01, t11;
-    if (RowWindow(l0, xa, xb, ya, yb, t00, t10, t01, t11)) {
-      // All from two rows of 16 texels.
-    } else if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
+    if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
       // Every lane's two texels of a row are neighbours in memory: one 64-bit load each.
       GatherPairs(l0.texels.data(), i0, t00, t10);
       GatherPairs(l0.texels.data(), i1, t01, t11);
