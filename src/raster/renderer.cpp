@@ -890,7 +890,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
                                                                      : detail::Shader8::Gouraud;
         // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
         const int left = std::max(t.minX, tileX0) - tileX0;
-        const int start = t.small ? std::min(left, kTileSize - 8) : left & ~7;
+        const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
         shaded +=
             detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start, gx1,
                                       y0, y1, tileX0, tileY0, s.id.data(), s.color.data());

@@ -428,7 +428,7 @@ GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
                                  const FrameMaterial* cut) {
   // Groups from the box's left edge (not a multiple of 8: a box up to 8 wide is one group per
   // row), kept inside the tile's row.
-  const int gx0 = std::min(x0 - tileX0, kTileSize - 8), gx1 = x1 - tileX0;
+  const int gx0 = GroupStart(x0 - tileX0, x1 - tileX0), gx1 = x1 - tileX0;
   const int64_t sx = int64_t(tileX0 + gx0) * kSubPixel + kSubPixel / 2;
   const int64_t sy0 = int64_t(y0) * kSubPixel + kSubPixel / 2;
   // Edge values at the first group of row y0, then stepped: every value inside the box (and up

@@ -4,6 +4,7 @@
 // a tile's (kTileSize wide, 32-byte aligned rows).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -21,11 +22,19 @@ void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int
 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1, int tileX0,
                      int tileY0, float* depth, uint32_t* ids, const FrameMaterial* cut);
 
+// Where the groups of eight pixels covering tile columns [left, right] start: at `left` (so a
+// box up to 8 wide is one group a row), or further left where groups from there would run past
+// the tile's row. At most 7 columns left of `left`.
+inline int GroupStart(int left, int right) {
+  return std::min(left, kTileSize - 8 * ((right - left) / 8 + 1));
+}
+
 // The shaders with an eight-lane form.
 enum class Shader8 { Flat, Gouraud };
 
-// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] (gx0 <= kTileSize - 8) that the
-// visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many.
+// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] that the
+// visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many. Groups
+// start at gx0 (GroupStart or a multiple of 8) and stay inside the row.
 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
                          int tileY0, const uint32_t* ids, uint32_t* color);
