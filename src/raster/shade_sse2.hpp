@@ -152,8 +152,6 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
   alignas(16) int32_t level[4];
   _mm_store_si128(reinterpret_cast<__m128i*>(level), MipLevel4(_mm_max_ps(ry, rx), levels));
 
-  alignas(16) uint32_t t00[4], t10[4], t01[4], t11[4];
-  alignas(16) int32_t ax[4], ay[4];
   int first = 0;
   while (first < 3 && (active & (1 << first)) == 0) ++first;
   bool sameLevel = true;
@@ -204,27 +202,15 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
     };
     const __m128i weightX = _mm_and_si128(fx, mask8), weightY = _mm_and_si128(fy, mask8);
     return BilerpTexels(gather(i00), gather(i10), gather(i01), gather(i11), weightX, weightY);
-  } else {
-    alignas(16) float us[4], vs[4];
-    _mm_store_ps(us, u);
-    _mm_store_ps(vs, v);
-    for (int i = 0; i < 4; ++i) {
-      if ((active & (1 << i)) == 0) {
-        t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
-        ax[i] = ay[i] = 0;
-        continue;
-      }
-      const TexelQuad p = FetchQuad(tex, tex.levels[size_t(level[i])], us[i], vs[i]);
-      t00[i] = p.t00;
-      t10[i] = p.t10;
-      t01[i] = p.t01;
-      t11[i] = p.t11;
-      ax[i] = p.ax;
-      ay[i] = p.ay;
-    }
   }
+  // Lanes in different levels, or addressing that needs a division: lane by lane.
+  alignas(16) float us[4], vs[4];
+  _mm_store_ps(us, u);
+  _mm_store_ps(vs, v);
+  LaneQuads<4> q;
+  FetchLanes(tex, level, us, vs, active, q);
   auto load = [](const auto* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
-  return BilerpTexels(load(t00), load(t10), load(t01), load(t11), load(ax), load(ay));
+  return BilerpTexels(load(q.t00), load(q.t10), load(q.t01), load(q.t11), load(q.ax), load(q.ay));
 }
 
 // Fragment::SampleBytes across the lanes.

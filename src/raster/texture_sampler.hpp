@@ -92,6 +92,35 @@ inline TexelQuad FetchQuad(const Texture& tex, const Texture::Level& l, float u,
   return {row0[xa], row0[xb], row1[xa], row1[xb], fx & 0xFF, fy & 0xFF};
 }
 
+// The SIMD samplers' fallback, lane by lane: each active lane's texel quad in its own level;
+// the others read texel 0 of level 0 with weights 0.
+template <int N>
+struct LaneQuads {
+  alignas(32) uint32_t t00[N], t10[N], t01[N], t11[N];
+  alignas(32) int32_t ax[N], ay[N];
+};
+
+template <int N>
+inline void FetchLanes(const Texture& tex, const int32_t* level, const float* u, const float* v,
+                       int active, LaneQuads<N>& q) {
+  for (int i = 0; i < N; ++i) {
+    const TexelQuad p = (active & (1 << i)) != 0
+                            ? FetchQuad(tex, tex.levels[size_t(level[i])], u[i], v[i])
+                            : TexelQuad{tex.levels[0].texels[0],
+                                        tex.levels[0].texels[0],
+                                        tex.levels[0].texels[0],
+                                        tex.levels[0].texels[0],
+                                        0,
+                                        0};
+    q.t00[i] = p.t00;
+    q.t10[i] = p.t10;
+    q.t01[i] = p.t01;
+    q.t11[i] = p.t11;
+    q.ax[i] = p.ax;
+    q.ay[i] = p.ay;
+  }
+}
+
 // `dudx` ... are the texture coordinate derivatives per pixel (in [0, 1] units). Returns the
 // filtered texel, bytes R, G, B, A.
 inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, float dvdx,

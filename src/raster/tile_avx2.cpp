@@ -268,31 +268,18 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   }
   // Lanes in different levels, or addressing that needs a division: lane by lane.
   alignas(32) float us[8], vs[8];
-  alignas(32) uint32_t t00[8], t10[8], t01[8], t11[8];
-  alignas(32) int32_t ax[8], ay[8], lv[8];
+  alignas(32) int32_t lv[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(lv), level);
   _mm256_store_ps(us, u);
   _mm256_store_ps(vs, v);
-  for (int i = 0; i < 8; ++i) {
-    if ((active & (1 << i)) == 0) {
-      t00[i] = t10[i] = t01[i] = t11[i] = tex.levels[0].texels[0];
-      ax[i] = ay[i] = 0;
-      continue;
-    }
-    const TexelQuad p = FetchQuad(tex, tex.levels[size_t(lv[i])], us[i], vs[i]);
-    t00[i] = p.t00;
-    t10[i] = p.t10;
-    t01[i] = p.t01;
-    t11[i] = p.t11;
-    ax[i] = p.ax;
-    ay[i] = p.ay;
-  }
-  return BilerpTexels8(_mm256_load_si256(reinterpret_cast<const __m256i*>(t00)),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t10)),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t01)),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(t11)),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(ax)),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(ay)));
+  LaneQuads<8> q;
+  FetchLanes(tex, lv, us, vs, active, q);
+  return BilerpTexels8(_mm256_load_si256(reinterpret_cast<const __m256i*>(q.t00)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.t10)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.t01)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.t11)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ax)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ay)));
 }
 
 GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
