@@ -603,12 +603,14 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       for (uv2& uv : m.uv1) uv = {uv.u * 1.7f - 0.3f, uv.v * 1.3f - 0.2f};  // beyond the edges
       for (uv2& uv : m.uv0) uv = {uv.u * 9.0f, uv.v * 7.0f};  // repeated: minified far away
     }
-    for (int pass = 0; pass < 6; ++pass) {
-      // Every shading model with textures, then Gouraud without (specular folded into the
-      // diffuse colour per vertex, most triangles then with none to interpolate).
-      const Shading sh = pass < 5 ? std::array{Shading::Flat, Shading::Gouraud, Shading::Phong,
+    for (int pass = 0; pass < 7; ++pass) {
+      // Every shading model with textures, then flat and Gouraud without (Gouraud's specular
+      // folded into the diffuse colour per vertex, most triangles then with none to
+      // interpolate).
+      const Shading sh = pass < 5    ? std::array{Shading::Flat, Shading::Gouraud, Shading::Phong,
                                                Shading::Depth, Shading::Normals}[size_t(pass)]
-                                  : Shading::Gouraud;
+                         : pass == 5 ? Shading::Flat
+                                     : Shading::Gouraud;
       RenderOptions o = Options(sh, 2);
       o.width = 301;
       o.height = 163;
