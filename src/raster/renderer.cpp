@@ -100,12 +100,19 @@ inline int Classify(const point4& c, float g) {
 // Whether a triangle whose three vertices all project (w > 0, near the screen) faces away or
 // has no area: with w > 0 everywhere its winding on screen is its true one, whatever clipping
 // it still needs. The same test as Emit's.
+// Twice the signed area of a screen triangle in fixed point; > 0: clockwise on the y-down
+// screen (a front face).
+inline int64_t ScreenArea(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
+  return (int64_t(b.X) - a.X) * (int64_t(c.Y) - a.Y) - (int64_t(b.Y) - a.Y) * (int64_t(c.X) - a.X);
+}
+
+inline bool CulledArea(int64_t area, CullMode cull) {
+  return area == 0 || (cull == CullMode::CCW && area < 0) || (cull == CullMode::CW && area > 0);
+}
+
 inline bool CulledOnScreen(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
                            CullMode cull) {
-  if (!a.ok || !b.ok || !c.ok) return false;
-  const int64_t area =
-      (int64_t(b.X) - a.X) * (int64_t(c.Y) - a.Y) - (int64_t(b.Y) - a.Y) * (int64_t(c.X) - a.X);
-  return area == 0 || (cull == CullMode::CCW && area < 0) || (cull == CullMode::CW && area > 0);
+  return a.ok && b.ok && c.ok && CulledArea(ScreenArea(a, b, c), cull);
 }
 
 }  // namespace
@@ -167,7 +174,6 @@ struct Renderer::Impl {
   struct alignas(64) Chunk {
     uint32_t instance = 0, count = 0;
     std::vector<Segment> segments;
-    int32_t material = 0;  // while setting up: the current segment's
     std::vector<TriSetup> tris;
     std::vector<Varying> clipped;
     struct Fixup {
@@ -198,18 +204,19 @@ struct Renderer::Impl {
   void VertexStage(const RenderOptions& options);
   void SetupStage(const RenderOptions& options);
   void SetupChunk(Chunk& chunk, const RenderOptions& options);
-  void Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
+  void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
             const std::array<uint32_t, 3>& index, const LitColor& flat,
             const RenderOptions& options);
-  void ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri, const LitColor& flat,
-                   const RenderOptions& options);
+  void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
+                   const LitColor& flat, const RenderOptions& options);
   void RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
   void ShadeTileSimd(int tile, int worker, const RenderOptions& options, SimdLevel level,
                      Image& out, ImageF* depth);
-  LitColor FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1, uint32_t i2) const;
+  LitColor FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
+                     uint32_t i2) const;
 
   detail::ThreadPool pool;
   std::vector<InstanceWork> instances;
@@ -419,10 +426,10 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
   });
 }
 
-LitColor Renderer::Impl::FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1,
+LitColor Renderer::Impl::FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
                                    uint32_t i2) const {
   const Varying &a = varyings[i0], &b = varyings[i1], &c = varyings[i2];
-  const FrameMaterial& fm = materials[size_t(chunk.material)];
+  const FrameMaterial& fm = materials[size_t(material)];
   SurfaceColors colors = fm.colors;
   const Mesh& mesh = *instances[chunk.instance].mesh;
   if (mesh.colors.size() == mesh.positions.size())
@@ -431,28 +438,26 @@ LitColor Renderer::Impl::FaceColor(const Chunk& chunk, uint32_t i0, uint32_t i1,
   return LightPoint(rig, colors, (a.position + b.position + c.position) * (1.0f / 3.0f), normal);
 }
 
-void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
+void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
                           const std::array<uint32_t, 3>& index, const LitColor& flat,
                           const RenderOptions& options) {
+  if (!sv[0].ok || !sv[1].ok || !sv[2].ok) {
+    ++chunk.culled;
+    return;
+  }
+  const int64_t area = ScreenArea(sv[0], sv[1], sv[2]);
+  if (CulledArea(area, options.cull)) {
+    ++chunk.culled;
+    return;
+  }
   float z[3], invW[3];
   int64_t X[3], Y[3];
   for (int k = 0; k < 3; ++k) {
     const ScreenVertex& v = sv[size_t(k)];
-    if (!v.ok) {
-      ++chunk.culled;
-      return;
-    }
     X[k] = v.X;
     Y[k] = v.Y;
     z[k] = v.z;
     invW[k] = v.invW;
-  }
-  const int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
-  // area > 0: clockwise on the y-down screen (a front face).
-  if (area == 0 || (options.cull == CullMode::CCW && area < 0) ||
-      (options.cull == CullMode::CW && area > 0)) {
-    ++chunk.culled;
-    return;
   }
   int o[3] = {0, 1, 2};
   if (area < 0) std::swap(o[1], o[2]);
@@ -517,7 +522,7 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
       chunk.fixups.push_back({local, uint32_t(k), i & ~kClippedVertex});
     }
   }
-  t.material = chunk.material;
+  t.material = material;
   t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
   t.flat = flat;
   for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
@@ -525,8 +530,9 @@ void Renderer::Impl::Emit(Chunk& chunk, const std::array<ScreenVertex, 3>& sv,
       chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
 }
 
-void Renderer::Impl::ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& tri,
-                                 const LitColor& flat, const RenderOptions& options) {
+void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
+                                 const std::array<ClipVertex, 3>& tri, const LitColor& flat,
+                                 const RenderOptions& options) {
   // Sutherland-Hodgman against near (z >= 0), far (z <= w) and the guard band's four sides.
   std::array<ClipVertex, 12> bufA, bufB;
   ClipVertex* in = bufA.data();
@@ -579,7 +585,7 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, const std::array<ClipVertex, 3>& 
   const auto base = static_cast<uint32_t>(chunk.clipped.size());
   for (int k = 0; k < count; ++k) chunk.clipped.push_back(in[k].v);
   for (int k = 1; k + 1 < count; ++k) {
-    Emit(chunk,
+    Emit(chunk, material,
          {Project(in[0].clip, halfW, halfH), Project(in[k].clip, halfW, halfH),
           Project(in[k + 1].clip, halfW, halfH)},
          {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
@@ -595,7 +601,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
   const bool flat = options.shading == Shading::Flat;
   const float g = guard;
   for (const Segment& segment : chunk.segments) {
-    chunk.material = segment.material;
+    const int32_t material = segment.material;
     for (uint32_t t = segment.first; t < segment.first + segment.count; ++t) {
       const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
       if (idx[0] >= n || idx[1] >= n || idx[2] >= n) {
@@ -615,11 +621,13 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
         ++chunk.culled;
         continue;
       }
-      const LitColor face = flat ? FaceColor(chunk, index[0], index[1], index[2]) : LitColor{};
+      const LitColor face =
+          flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
-        Emit(chunk, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face, options);
+        Emit(chunk, material, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face,
+             options);
       } else {
-        ClipAndEmit(chunk,
+        ClipAndEmit(chunk, material,
                     {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
                      ClipVertex{p[2], varyings[index[2]]}},
                     face, options);

@@ -158,13 +158,7 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
   for (int i = 0; i < 4; ++i)
     if ((active & (1 << i)) != 0 && level[i] != level[first]) sameLevel = false;
   const Texture::Level& l0 = tex.levels[size_t(level[first])];
-  // Addresses across the lanes need a power-of-two row length (a shift) and, per axis, repeat
-  // over a power of two (a mask) or clamp.
-  auto simdAxis = [](WrapMode mode, int n) {
-    return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
-  };
-  const bool simdAddress = sameLevel && (l0.width & (l0.width - 1)) == 0 &&
-                           simdAxis(tex.wrapU, l0.width) && simdAxis(tex.wrapV, l0.height);
+  const bool simdAddress = sameLevel && LaneAddressable(tex, l0);
   const __m128 limit = _mm_set1_ps(kTexelLimit), negLimit = _mm_set1_ps(-kTexelLimit);
   auto texelCoord = [&](__m128 c, float n) {
     const __m128 x = _mm_sub_ps(_mm_mul_ps(c, _mm_set1_ps(n)), _mm_set1_ps(0.5f));

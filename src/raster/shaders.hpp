@@ -37,7 +37,7 @@ struct Fragment {
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
   float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
   // Per UV set: its texture (set 0: the diffuse one, set 1: the lightmap) is magnified at every
-  // pixel of the triangle, so every lookup uses level 0 (a conservative bound, see Begin).
+  // pixel of the triangle, so every lookup uses level 0 (FindLevelZero; false until then).
   bool levelZero[2];
 
   // The per-triangle constants, when the tile loop moves to another triangle.
@@ -57,7 +57,6 @@ struct Fragment {
     for (int set = 0; set < 2; ++set) {
       float* g = uvGrad[set];
       g[0] = g[1] = g[2] = g[3] = 0.0f;
-      float maxU = 0.0f, maxV = 0.0f, minInvW = t.invW[0];
       for (int i = 0; i < 3; ++i) {
         const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
         const float qx = dLdx[i] * t.invW[i], qy = dLdy[i] * t.invW[i];
@@ -65,12 +64,25 @@ struct Fragment {
         g[1] += qy * uv.u;
         g[2] += qx * uv.v;
         g[3] += qy * uv.v;
+      }
+    }
+  }
+  // Sets levelZero from a conservative bound of the footprint over the triangle (after Begin;
+  // the SIMD paths use it to skip per-pixel mip selection).
+  void FindLevelZero() {
+    const TriSetup& t = *tri;
+    for (int set = 0; set < 2; ++set) {
+      const Texture* tex = set == 0 ? material->texture : material->lightmap;
+      if (tex == nullptr) continue;
+      float maxU = 0.0f, maxV = 0.0f, minInvW = t.invW[0];
+      for (int i = 0; i < 3; ++i) {
+        const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
         maxU = std::max(maxU, std::fabs(uv.u));
         maxV = std::max(maxV, std::fabs(uv.v));
         minInvW = std::min(minInvW, t.invW[i]);
       }
-      const Texture* tex = set == 0 ? m.texture : m.lightmap;
-      if (tex == nullptr || !(minInvW > 0.0f)) continue;
+      if (!(minInvW > 0.0f)) continue;
+      const float* g = uvGrad[set];
       // Inside the triangle u and v lie within their vertices' ranges and w = 1/W within theirs,
       // so |du/dx| = |d(u/w)/dx - u dW/dx| w <= (|d(u/w)/dx| + max|u| |dW/dx|) max w, and
       // likewise for the others. With 2% to spare for rounding, rho^2 <= 2 everywhere means

@@ -92,6 +92,15 @@ inline TexelQuad FetchQuad(const Texture& tex, const Texture::Level& l, float u,
   return {row0[xa], row0[xb], row1[xa], row1[xb], fx & 0xFF, fy & 0xFF};
 }
 
+// Whether the SIMD samplers can address level `l` across the lanes: a power-of-two row length
+// (a shift) and, per axis, repeat over a power of two (a mask) or clamp.
+inline bool LaneAddressable(const Texture& tex, const Texture::Level& l) {
+  auto axis = [](WrapMode mode, int n) {
+    return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
+  };
+  return (l.width & (l.width - 1)) == 0 && axis(tex.wrapU, l.width) && axis(tex.wrapV, l.height);
+}
+
 // The SIMD samplers' fallback, lane by lane: each active lane's texel quad in its own level;
 // the others read texel 0 of level 0 with weights 0.
 template <int N>

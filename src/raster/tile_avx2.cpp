@@ -30,6 +30,15 @@ struct Fragment8 {
   __m256 b0, b1, b2, invW;
 };
 
+// Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound and
+// whether the triangle has a specular to interpolate.
+inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m) {
+  q.f.Begin(t, m);
+  q.f.FindLevelZero();
+  auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
+  q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
+}
+
 GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
   const TriSetup& t = *q.f.tri;
   const __m256 px = _mm256_add_ps(
@@ -154,10 +163,6 @@ GIMBAL_AVX2 inline __m256i Wrap8(__m256i i, WrapMode mode, int n) {
   return _mm256_min_epi32(_mm256_max_epi32(i, _mm256_setzero_si256()), top);
 }
 
-inline bool SimdAxis(WrapMode mode, int n) {
-  return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
-}
-
 // The texels at `index` and index + 1 for the eight lanes, as two vectors: four 64-bit loads for
 // lanes 0, 1, 4, 5 and four for lanes 2, 3, 6, 7, so that the in-lane shuffles that split the
 // pairs give the lanes back in order.
@@ -173,7 +178,6 @@ GIMBAL_AVX2 inline void GatherPairs(const uint32_t* texels, __m256i index, __m25
   second = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
 }
 
-// SampleTexel4 for eight lanes; `active` lanes only.
 // The mip level of each lane from its uv derivatives (SampleTexel4's).
 GIMBAL_AVX2 inline __m256i LevelOf8(const Texture& tex, __m256 dudx, __m256 dvdx, __m256 dudy,
                                     __m256 dvdy) {
@@ -236,8 +240,7 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
   const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
   const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
-  if ((same & active) == active && (l0.width & (l0.width - 1)) == 0 &&
-      SimdAxis(tex.wrapU, l0.width) && SimdAxis(tex.wrapV, l0.height)) {
+  if ((same & active) == active && LaneAddressable(tex, l0)) {
     // One level for all lanes: addresses across the lanes, then four gathers.
     const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
     const __m256i one = _mm256_set1_epi32(1), mask8 = _mm256_set1_epi32(0xFF);
@@ -382,7 +385,7 @@ GIMBAL_AVX2 inline void MakeDepthTest(DepthTest8& k, const TriSetup& t, uint32_t
   k.id8 = _mm256_set1_epi32(static_cast<int>(id));
   k.tileX0 = _mm256_set1_epi32(tileX);
   k.cut = cut != nullptr ? cut->texture : nullptr;
-  if (k.cut != nullptr) k.f.f.Begin(t, *cut);
+  if (k.cut != nullptr) Begin8(k.f, t, *cut);
 }
 
 GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, __m256 zRow, int x,
@@ -490,9 +493,7 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
       const int active = Mask(hit);
       if (active == 0) continue;
       if (!begun) {
-        q.f.Begin(t, m);
-        auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
-        q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
+        Begin8(q, t, m);
         begun = true;
       }
       At(q, tileX0 + gx, y);
