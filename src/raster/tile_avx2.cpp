@@ -199,13 +199,14 @@ GIMBAL_AVX2 inline __m256i Pick16(__m256i lo, __m256i hi, __m256i i) {
 
 // The common magnified or near 1:1 case, from the unwrapped texel coordinates x0, y0: all eight
 // lanes on one texel row y0 (so the same two rows), and their columns within 16 texels of the
-// leftmost with no wrap or clamp among them. Then two loads per row and in-register permutes
-// replace the gathers, and no lane needs its own wrap. (Along a row of pixels u is monotonic,
-// so the leftmost is lane 0's or lane 7's; every lane is checked all the same.)
+// leftmost with no wrap or clamp among them. Then loads and in-register permutes replace the
+// gathers, and no lane needs its own wrap: one load per row when the columns fit in 8 texels
+// (a magnified lightmap's always do), two otherwise. (Along a row of pixels u is monotonic, so
+// the leftmost is lane 0's or lane 7's; every lane is checked all the same.)
 GIMBAL_AVX2 inline bool RowWindow(const Texture& tex, const Texture::Level& l, __m256i x0,
                                   __m256i y0, __m256i& t00, __m256i& t10, __m256i& t01,
                                   __m256i& t11) {
-  if (l.width < 16) return false;
+  if (l.width < 8) return false;
   const int row = _mm256_cvtsi256_si32(y0);
   const int left = std::min(_mm256_cvtsi256_si32(x0), _mm256_extract_epi32(x0, 7));
   const __m256i d = _mm256_sub_epi32(x0, _mm256_set1_epi32(left));
@@ -213,10 +214,11 @@ GIMBAL_AVX2 inline bool RowWindow(const Texture& tex, const Texture::Level& l, _
       _mm256_and_si256(_mm256_cmpeq_epi32(y0, _mm256_set1_epi32(row)),
                        _mm256_cmpeq_epi32(_mm256_min_epu32(d, _mm256_set1_epi32(14)), d));
   if (Mask(ok) != 0xFF) return false;
-  // The window [left, left + 15] wrapped as one piece: repeat over a power of two moves it
+  const bool narrow = Mask(_mm256_cmpgt_epi32(d, _mm256_set1_epi32(6))) == 0;
+  // The window [left, left + 7 or 15] wrapped as one piece: repeat over a power of two moves it
   // whole when it does not straddle the edge; clamp leaves it alone when it is inside.
   const int base = tex.wrapU == WrapMode::Repeat ? left & (l.width - 1) : left;
-  if (base < 0 || base + 16 > l.width) return false;
+  if (base < 0 || base + (narrow ? 8 : 16) > l.width) return false;
   const int rowA = WrapCoord(row, l.height, tex.wrapV),
             rowB = WrapCoord(row + 1, l.height, tex.wrapV);
   const auto* a = reinterpret_cast<const __m256i*>(l.texels.data() +
@@ -224,8 +226,15 @@ GIMBAL_AVX2 inline bool RowWindow(const Texture& tex, const Texture::Level& l, _
   const auto* b = reinterpret_cast<const __m256i*>(l.texels.data() +
                                                    size_t(rowB) * size_t(l.width) + size_t(base));
   const __m256i e = _mm256_add_epi32(d, _mm256_set1_epi32(1));
-  const __m256i a0 = _mm256_loadu_si256(a), a1 = _mm256_loadu_si256(a + 1);
-  const __m256i b0 = _mm256_loadu_si256(b), b1 = _mm256_loadu_si256(b + 1);
+  const __m256i a0 = _mm256_loadu_si256(a), b0 = _mm256_loadu_si256(b);
+  if (narrow) {
+    t00 = _mm256_permutevar8x32_epi32(a0, d);
+    t10 = _mm256_permutevar8x32_epi32(a0, e);
+    t01 = _mm256_permutevar8x32_epi32(b0, d);
+    t11 = _mm256_permutevar8x32_epi32(b0, e);
+    return true;
+  }
+  const __m256i a1 = _mm256_loadu_si256(a + 1), b1 = _mm256_loadu_si256(b + 1);
   t00 = Pick16(a0, a1, d);
   t10 = Pick16(a0, a1, e);
   t01 = Pick16(b0, b1, d);
@@ -233,43 +242,37 @@ GIMBAL_AVX2 inline bool RowWindow(const Texture& tex, const Texture::Level& l, _
   return true;
 }
 
-// SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
-GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
-                                        int active) {
-  const int first = std::countr_zero(unsigned(active));
-  const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
-  const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
-  const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
-  if ((same & active) == active && LaneAddressable(tex, l0)) {
-    // One level for all lanes: addresses across the lanes, then four gathers.
-    const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
-    const __m256i one = _mm256_set1_epi32(1), mask8 = _mm256_set1_epi32(0xFF);
-    const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
-    const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
-    __m256i t00, t10, t01, t11;
-    if (RowWindow(tex, l0, x0, y0, t00, t10, t01, t11))
-      return BilerpTexels8(t00, t10, t01, t11, ax, ay);
-    const __m256i xa = Wrap8(x0, tex.wrapU, l0.width);
-    const __m256i xb = Wrap8(_mm256_add_epi32(x0, one), tex.wrapU, l0.width);
-    const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
-    const __m256i ya = _mm256_sll_epi32(Wrap8(y0, tex.wrapV, l0.height), shift);
-    const __m256i yb =
-        _mm256_sll_epi32(Wrap8(_mm256_add_epi32(y0, one), tex.wrapV, l0.height), shift);
-    const __m256i i0 = _mm256_add_epi32(ya, xa), i1 = _mm256_add_epi32(yb, xa);
-    if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
-      // Every lane's two texels of a row are neighbours in memory: one 64-bit load each.
-      GatherPairs(l0.texels.data(), i0, t00, t10);
-      GatherPairs(l0.texels.data(), i1, t01, t11);
-    } else {
-      const auto* base = reinterpret_cast<const int*>(l0.texels.data());
-      t00 = _mm256_i32gather_epi32(base, i0, 4);
-      t10 = _mm256_i32gather_epi32(base, _mm256_add_epi32(ya, xb), 4);
-      t01 = _mm256_i32gather_epi32(base, i1, 4);
-      t11 = _mm256_i32gather_epi32(base, _mm256_add_epi32(yb, xb), 4);
-    }
-    return BilerpTexels8(t00, t10, t01, t11, ax, ay);
+// SampleTexel8 in one level l0 whose addressing needs no division, by gathers: what the row
+// window does not cover. Out of line, so that the common path stays small where it is inlined.
+GIMBAL_AVX2 __attribute__((noinline)) __m256i GatherTexels8(const Texture& tex,
+                                                            const Texture::Level& l0, __m256i x0,
+                                                            __m256i y0, __m256i ax, __m256i ay) {
+  const __m256i one = _mm256_set1_epi32(1);
+  __m256i t00, t10, t01, t11;
+  const __m256i xa = Wrap8(x0, tex.wrapU, l0.width);
+  const __m256i xb = Wrap8(_mm256_add_epi32(x0, one), tex.wrapU, l0.width);
+  const __m128i shift = _mm_cvtsi32_si128(std::countr_zero(unsigned(l0.width)));
+  const __m256i ya = _mm256_sll_epi32(Wrap8(y0, tex.wrapV, l0.height), shift);
+  const __m256i yb =
+      _mm256_sll_epi32(Wrap8(_mm256_add_epi32(y0, one), tex.wrapV, l0.height), shift);
+  const __m256i i0 = _mm256_add_epi32(ya, xa), i1 = _mm256_add_epi32(yb, xa);
+  if (Mask(_mm256_cmpeq_epi32(xb, _mm256_add_epi32(xa, one))) == 0xFF) {
+    // Every lane's two texels of a row are neighbours in memory: one 64-bit load each.
+    GatherPairs(l0.texels.data(), i0, t00, t10);
+    GatherPairs(l0.texels.data(), i1, t01, t11);
+  } else {
+    const auto* base = reinterpret_cast<const int*>(l0.texels.data());
+    t00 = _mm256_i32gather_epi32(base, i0, 4);
+    t10 = _mm256_i32gather_epi32(base, _mm256_add_epi32(ya, xb), 4);
+    t01 = _mm256_i32gather_epi32(base, i1, 4);
+    t11 = _mm256_i32gather_epi32(base, _mm256_add_epi32(yb, xb), 4);
   }
-  // Lanes in different levels, or addressing that needs a division: lane by lane.
+  return BilerpTexels8(t00, t10, t01, t11, ax, ay);
+}
+
+// SampleTexel8 lane by lane: lanes in different levels, or addressing that needs a division.
+GIMBAL_AVX2 __attribute__((noinline)) __m256i SampleLanes8(const Texture& tex, __m256 u, __m256 v,
+                                                           __m256i level, int active) {
   alignas(32) float us[8], vs[8];
   alignas(32) int32_t lv[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(lv), level);
@@ -283,6 +286,26 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
                        _mm256_load_si256(reinterpret_cast<const __m256i*>(q.t11)),
                        _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ax)),
                        _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ay)));
+}
+
+// SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
+GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
+                                        int active) {
+  const int first = std::countr_zero(unsigned(active));
+  const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
+  const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
+  const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
+  if ((same & active) != active || !LaneAddressable(tex, l0))
+    return SampleLanes8(tex, u, v, level, active);
+  // One level for all lanes: addresses across the lanes.
+  const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
+  const __m256i mask8 = _mm256_set1_epi32(0xFF);
+  const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
+  const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
+  __m256i t00, t10, t01, t11;
+  if (!RowWindow(tex, l0, x0, y0, t00, t10, t01, t11))
+    return GatherTexels8(tex, l0, x0, y0, ax, ay);
+  return BilerpTexels8(t00, t10, t01, t11, ax, ay);
 }
 
 GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
@@ -323,15 +346,19 @@ GIMBAL_AVX2 inline __m256i ModulateTexels8(__m256i c, __m256i l, uint32_t emissi
   return _mm256_blendv_epi8(lit, c, alpha);
 }
 
-// Surface4 for eight lanes, packed.
+// Surface4 of a lightmapped material (with textures on) for eight lanes, packed: not lit, so
+// whatever the shader.
+GIMBAL_AVX2 inline __m256i Lightmapped8(const Fragment8& q, int active) {
+  const FrameMaterial& m = *q.f.material;
+  const __m256i c =
+      m.texture != nullptr ? SampleBytes8(q, *m.texture, 0, active) : _mm256_set1_epi32(-1);
+  return ModulateTexels8(c, SampleBytes8(q, *m.lightmap, 1, active), m.emissiveBytes);
+}
+
+// Surface4 of the other materials for eight lanes, packed.
 GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,
                                     const __m256 specular[3], int active) {
   const FrameMaterial& m = *q.f.material;
-  if (m.lightmap != nullptr && env.textures) {
-    const __m256i c =
-        m.texture != nullptr ? SampleBytes8(q, *m.texture, 0, active) : _mm256_set1_epi32(-1);
-    return ModulateTexels8(c, SampleBytes8(q, *m.lightmap, 1, active), m.emissiveBytes);
-  }
   if (m.texture != nullptr && env.textures) {
     const Color8 x = UnpackTexels8(SampleBytes8(q, *m.texture, 0, active));
     return PackPixels8({_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
@@ -482,6 +509,7 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
                                      int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
                                      uint32_t* color) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
+  const bool baked = m.lightmap != nullptr && env.textures;
   Fragment8 q;
   bool begun = false;
   size_t shaded = 0;
@@ -497,8 +525,9 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
         begun = true;
       }
       At(q, tileX0 + gx, y);
-      const __m256i packed =
-          shader == Shader8::Flat ? ShadeFlat8(q, env, active) : ShadeGouraud8(q, env, active);
+      const __m256i packed = baked                     ? Lightmapped8(q, active)
+                             : shader == Shader8::Flat ? ShadeFlat8(q, env, active)
+                                                       : ShadeGouraud8(q, env, active);
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
       shaded += size_t(std::popcount(unsigned(active)));
