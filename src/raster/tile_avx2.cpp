@@ -26,17 +26,26 @@ GIMBAL_AVX2 inline int Mask(__m256i m) { return _mm256_movemask_ps(_mm256_castsi
 
 struct Fragment8 {
   Fragment f;
-  bool noSpecular;  // the triangle's vertices have none (so its interpolation is exactly 0)
+  bool noSpecular;     // the triangle's vertices have none (so its interpolation is exactly 0)
+  __m256 uv[2][2][3];  // textured: the vertices' u and v of both sets, across the lanes
   __m256 b0, b1, b2, invW;
 };
 
-// Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound and
-// whether the triangle has a specular to interpolate.
-inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m) {
+// Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound, whether
+// the triangle has a specular to interpolate, and its texture coordinates ready for the lanes.
+GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m) {
   q.f.Begin(t, m);
   q.f.FindLevelZero();
   auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
   q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
+  if (m.texture == nullptr && m.lightmap == nullptr) return;
+  for (int k = 0; k < 3; ++k) {
+    const Varying& v = *t.v[k];
+    q.uv[0][0][k] = _mm256_set1_ps(v.uv0.u);
+    q.uv[0][1][k] = _mm256_set1_ps(v.uv0.v);
+    q.uv[1][0][k] = _mm256_set1_ps(v.uv1.u);
+    q.uv[1][1][k] = _mm256_set1_ps(v.uv1.v);
+  }
 }
 
 GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
@@ -64,6 +73,12 @@ GIMBAL_AVX2 inline __m256 Mix(const Fragment8& q, float a0, float a1, float a2) 
   return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(a0), q.b0),
                                      _mm256_mul_ps(_mm256_set1_ps(a1), q.b1)),
                        _mm256_mul_ps(_mm256_set1_ps(a2), q.b2));
+}
+
+// Mix with the vertex values already across the lanes (the same operations).
+GIMBAL_AVX2 inline __m256 Mix(const Fragment8& q, const __m256 a[3]) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a[0], q.b0), _mm256_mul_ps(a[1], q.b1)),
+                       _mm256_mul_ps(a[2], q.b2));
 }
 
 struct Color8 {
@@ -315,11 +330,7 @@ GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) 
 // Fragment::SampleBytes across the lanes.
 GIMBAL_AVX2 inline __m256i SampleBytes8(const Fragment8& q, const Texture& tex, int set,
                                         int active) {
-  const TriSetup& t = *q.f.tri;
-  const uv2& p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1;
-  const uv2& p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1;
-  const uv2& p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
-  const __m256 u = Mix(q, p0.u, p1.u, p2.u), v = Mix(q, p0.v, p1.v, p2.v);
+  const __m256 u = Mix(q, q.uv[set][0]), v = Mix(q, q.uv[set][1]);
   __m256i level = _mm256_setzero_si256();
   if (!q.f.levelZero[set]) {
     const float* g = q.f.uvGrad[set];
