@@ -366,44 +366,56 @@ GIMBAL_AVX2 inline __m256i Lightmapped8(const Fragment8& q, int active) {
   return ModulateTexels8(c, SampleBytes8(q, *m.lightmap, 1, active), m.emissiveBytes);
 }
 
-// Surface4 of the other materials for eight lanes, packed.
-GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const ShadeEnv& env, const Color8& diffuse,
+// Surface4 of the other materials for eight lanes, packed: with the diffuse texture (out of
+// line: the sampling dominates), or without (inline, so the untextured loop makes no calls).
+GIMBAL_AVX2 __attribute__((noinline)) __m256i TexturedSurface8(const Fragment8& q,
+                                                               const Color8& diffuse,
+                                                               const __m256 specular[3],
+                                                               int active) {
+  const Color8 x = UnpackTexels8(SampleBytes8(q, *q.f.material->texture, 0, active));
+  return PackPixels8({_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
+                      _mm256_add_ps(_mm256_mul_ps(diffuse.g, x.g), specular[1]),
+                      _mm256_add_ps(_mm256_mul_ps(diffuse.b, x.b), specular[2]),
+                      _mm256_mul_ps(diffuse.a, x.a)});
+}
+
+template <bool kTextured>
+GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const Color8& diffuse,
                                     const __m256 specular[3], int active) {
-  const FrameMaterial& m = *q.f.material;
-  if (m.texture != nullptr && env.textures) {
-    const Color8 x = UnpackTexels8(SampleBytes8(q, *m.texture, 0, active));
-    return PackPixels8({_mm256_add_ps(_mm256_mul_ps(diffuse.r, x.r), specular[0]),
-                        _mm256_add_ps(_mm256_mul_ps(diffuse.g, x.g), specular[1]),
-                        _mm256_add_ps(_mm256_mul_ps(diffuse.b, x.b), specular[2]),
-                        _mm256_mul_ps(diffuse.a, x.a)});
-  }
+  if constexpr (kTextured) return TexturedSurface8(q, diffuse, specular, active);
   return PackPixels8({_mm256_add_ps(diffuse.r, specular[0]), _mm256_add_ps(diffuse.g, specular[1]),
                       _mm256_add_ps(diffuse.b, specular[2]), diffuse.a});
 }
 
-GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, const ShadeEnv& env, int active) {
+template <bool kTextured>
+GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
   const LitColor& lit = q.f.tri->flat;
   const Color8 d{_mm256_set1_ps(lit.diffuse.r), _mm256_set1_ps(lit.diffuse.g),
                  _mm256_set1_ps(lit.diffuse.b), _mm256_set1_ps(lit.diffuse.a)};
   const __m256 s[3] = {_mm256_set1_ps(lit.specular.r), _mm256_set1_ps(lit.specular.g),
                        _mm256_set1_ps(lit.specular.b)};
-  return Surface8(q, env, d, s, active);
+  return Surface8<kTextured>(q, d, s, active);
 }
 
-GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, const ShadeEnv& env, int active) {
+template <bool kTextured>
+GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
   const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
   const Color8 d{
       Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
       Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
   if (q.noSpecular) {
     const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    return Surface8(q, env, d, zero, active);  // x + 0 = x: the same bytes
+    return Surface8<kTextured>(q, d, zero, active);  // x + 0 = x: the same bytes
   }
   const __m256 s[3] = {Mix(q, a.specular.r, b.specular.r, c.specular.r),
                        Mix(q, a.specular.g, b.specular.g, c.specular.g),
                        Mix(q, a.specular.b, b.specular.b, c.specular.b)};
-  return Surface8(q, env, d, s, active);
+  return Surface8<kTextured>(q, d, s, active);
 }
+
+// What a triangle's pixels are made of: a lightmapped material, one with a diffuse texture, or
+// neither.
+enum class SurfaceKind { Baked, Textured, Plain };
 
 // ----------------------------------------------------------------------------------------------
 // Rasterization (RasterSmallSse2 / RasterLargeSse2 / DepthTest4, eight lanes)
@@ -451,52 +463,121 @@ GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, _
 
 }  // namespace
 
-GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+namespace {
+
+// Edge k of a small triangle at the eight pixels from (sx, sy) (fixed-point sample positions)
+// on: every value inside the box (and up to 7 pixels beyond it) fits in int32
+// (TriSetup::small), so stepped sums stay exact.
+GIMBAL_AVX2 inline __m256i EdgeStart(const TriSetup& t, int k, int64_t sx, int64_t sy) {
+  return _mm256_add_epi32(
+      _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy + t.c[k])),
+      _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(t.a[k] * kSubPixel)));
+}
+
+// The depth test of one group without a cut-out, DepthGroup's operations with its constants in
+// registers and the pixel centres `px` stepped (exactly: they are small integers + 1/2).
+GIMBAL_AVX2 inline void PlainDepthGroup(__m256i inside, __m256 zRow, __m256 zA, __m256 refX,
+                                        __m256 px, __m256i id8, float* d, uint32_t* i) {
+  const __m256 z =
+      _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(zA, _mm256_sub_ps(px, refX))),
+                                  _mm256_setzero_ps()),
+                    _mm256_set1_ps(1.0f));
+  const __m256 old = _mm256_loadu_ps(d);
+  const __m256i pass =
+      _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
+  _mm256_storeu_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+  auto* ip = reinterpret_cast<__m256i*>(i);
+  _mm256_storeu_si256(ip, _mm256_blendv_epi8(_mm256_loadu_si256(ip), id8, pass));
+}
+
+}  // namespace
+
+namespace {
+
+// RasterSmallAvx2's loop, with or without a cut-out (`test` set up): apart, the plain one
+// keeps everything in registers.
+template <bool kCut>
+GIMBAL_AVX2 void RasterSmallRows(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
-                                 const FrameMaterial* cut) {
+                                 DepthTest8& test) {
   // Groups from the box's left edge (not a multiple of 8: a box up to 8 wide is one group per
   // row), kept inside the tile's row.
   const int gx0 = GroupStart(x0 - tileX0, x1 - tileX0), gx1 = x1 - tileX0;
   const int64_t sx = int64_t(tileX0 + gx0) * kSubPixel + kSubPixel / 2;
   const int64_t sy0 = int64_t(y0) * kSubPixel + kSubPixel / 2;
-  // Edge values at the first group of row y0, then stepped: every value inside the box (and up
-  // to 7 pixels beyond it) fits in int32 (TriSetup::small), so the sums are exact.
-  __m256i row[3], down[3], step8[3];
-  for (int k = 0; k < 3; ++k) {
-    const int32_t s = t.a[k] * kSubPixel;
-    row[k] = _mm256_add_epi32(
-        _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy0 + t.c[k])),
-        _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(s)));
-    down[k] = _mm256_set1_epi32(t.b[k] * kSubPixel);
-    step8[k] = _mm256_set1_epi32(8 * s);
-  }
+  // Edge values at the first group of row y0, stepped down the rows and along them.
+  __m256i r0 = EdgeStart(t, 0, sx, sy0), r1 = EdgeStart(t, 1, sx, sy0),
+          r2 = EdgeStart(t, 2, sx, sy0);
+  const __m256i d0 = _mm256_set1_epi32(t.b[0] * kSubPixel),
+                d1 = _mm256_set1_epi32(t.b[1] * kSubPixel),
+                d2 = _mm256_set1_epi32(t.b[2] * kSubPixel);
+  const __m256i s0 = _mm256_set1_epi32(8 * kSubPixel * t.a[0]),
+                s1 = _mm256_set1_epi32(8 * kSubPixel * t.a[1]),
+                s2 = _mm256_set1_epi32(8 * kSubPixel * t.a[2]);
   const __m256i lo = _mm256_set1_epi32(x0 - tileX0 - 1), hi = _mm256_set1_epi32(x1 - tileX0 + 1);
-  DepthTest8 test;
-  MakeDepthTest(test, t, id, tileX0, cut);
+  const __m256i eight = _mm256_set1_epi32(8),
+                first = _mm256_add_epi32(_mm256_set1_epi32(gx0), Lanes8());
+  const __m256 px0 = _mm256_add_ps(
+      _mm256_cvtepi32_ps(_mm256_add_epi32(first, _mm256_set1_epi32(tileX0))), _mm256_set1_ps(0.5f));
+  const __m256 zA = _mm256_set1_ps(t.zA), refX = _mm256_set1_ps(t.refX);
+  const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   for (int y = y0; y <= y1; ++y) {
-    __m256i e[3] = {row[0], row[1], row[2]};
-    for (int k = 0; k < 3; ++k) row[k] = _mm256_add_epi32(row[k], down[k]);
+    __m256i e0 = r0, e1 = r1, e2 = r2;
+    r0 = _mm256_add_epi32(r0, d0);
+    r1 = _mm256_add_epi32(r1, d1);
+    r2 = _mm256_add_epi32(r2, d2);
     const float dy = (float(y) + 0.5f) - t.refY;
     const __m256 zRow = _mm256_set1_ps(t.z0 + t.zB * dy);
     const size_t at = size_t(y - tileY0) * kTileSize;
+    __m256i gxs = first;
+    __m256 px = px0;
     for (int gx = gx0; gx <= gx1; gx += 8) {
-      const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
       const __m256i inRange =
           _mm256_and_si256(_mm256_cmpgt_epi32(gxs, lo), _mm256_cmpgt_epi32(hi, gxs));
       const __m256i inside = _mm256_andnot_si256(
-          _mm256_srai_epi32(_mm256_or_si256(_mm256_or_si256(e[0], e[1]), e[2]), 31), inRange);
-      for (int k = 0; k < 3; ++k) e[k] = _mm256_add_epi32(e[k], step8[k]);
-      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + at + size_t(gx),
-                 ids + at + size_t(gx));
+          _mm256_srai_epi32(_mm256_or_si256(_mm256_or_si256(e0, e1), e2), 31), inRange);
+      if constexpr (kCut) {
+        DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + at + size_t(gx),
+                   ids + at + size_t(gx));
+      } else {
+        PlainDepthGroup(inside, zRow, zA, refX, px, id8, depth + at + size_t(gx),
+                        ids + at + size_t(gx));
+      }
+      e0 = _mm256_add_epi32(e0, s0);
+      e1 = _mm256_add_epi32(e1, s1);
+      e2 = _mm256_add_epi32(e2, s2);
+      gxs = _mm256_add_epi32(gxs, eight);
+      px = _mm256_add_ps(px, _mm256_set1_ps(8.0f));
     }
   }
 }
 
-GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+}  // namespace
+
+GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
                                  const FrameMaterial* cut) {
   DepthTest8 test;
   MakeDepthTest(test, t, id, tileX0, cut);
+  if (test.cut != nullptr) {
+    RasterSmallRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+  } else {
+    RasterSmallRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+  }
+}
+
+namespace {
+
+// RasterLargeAvx2's loop, with or without a cut-out (`test` set up).
+template <bool kCut>
+GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* ids,
+                                 DepthTest8& test) {
+  const __m256 zA = _mm256_set1_ps(t.zA), refX = _mm256_set1_ps(t.refX);
+  const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
+  const __m256 lanePx =
+      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0), Lanes8())),
+                    _mm256_set1_ps(0.5f));
   for (int y = y0; y <= y1; ++y) {
     int lo = 0, hi = 0;
     if (!SpanOfRow(t, y, x0, x1, lo, hi)) continue;
@@ -509,18 +590,41 @@ GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
       const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
       const __m256i inside =
           _mm256_and_si256(_mm256_cmpgt_epi32(gxs, loV), _mm256_cmpgt_epi32(hiV, gxs));
-      DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
-                 ids + row + size_t(gx));
+      if constexpr (kCut) {
+        DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
+                   ids + row + size_t(gx));
+      } else {
+        // Pixel centres tileX0 + gx + lane + 1/2: exact either way (small integers + 1/2).
+        const __m256 px = _mm256_add_ps(lanePx, _mm256_set1_ps(float(gx)));
+        PlainDepthGroup(inside, zRow, zA, refX, px, id8, depth + row + size_t(gx),
+                        ids + row + size_t(gx));
+      }
     }
   }
 }
 
-GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
-                                     const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
-                                     int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                                     uint32_t* color) {
+}  // namespace
+
+GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* ids,
+                                 const FrameMaterial* cut) {
+  DepthTest8 test;
+  MakeDepthTest(test, t, id, tileX0, cut);
+  if (test.cut != nullptr) {
+    RasterLargeRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+  } else {
+    RasterLargeRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+  }
+}
+
+namespace {
+
+// ShadeTriangleAvx2's loop for one shader and kind of surface.
+template <Shader8 kShader, SurfaceKind kKind>
+GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
+                             int gx1, int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
+                             uint32_t* color) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
-  const bool baked = m.lightmap != nullptr && env.textures;
   Fragment8 q;
   bool begun = false;
   size_t shaded = 0;
@@ -536,15 +640,43 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
         begun = true;
       }
       At(q, tileX0 + gx, y);
-      const __m256i packed = baked                     ? Lightmapped8(q, active)
-                             : shader == Shader8::Flat ? ShadeFlat8(q, env, active)
-                                                       : ShadeGouraud8(q, env, active);
+      constexpr bool kTextured = kKind == SurfaceKind::Textured;
+      __m256i packed;
+      if constexpr (kKind == SurfaceKind::Baked) {
+        packed = Lightmapped8(q, active);
+      } else if constexpr (kShader == Shader8::Flat) {
+        packed = ShadeFlat8<kTextured>(q, active);
+      } else {
+        packed = ShadeGouraud8<kTextured>(q, active);
+      }
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
       shaded += size_t(std::popcount(unsigned(active)));
     }
   }
   return shaded;
+}
+
+}  // namespace
+
+GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
+                                     const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
+                                     int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
+                                     uint32_t* color) {
+  if (m.lightmap != nullptr && env.textures)
+    return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
+                                                           tileY0, ids, color);
+  const bool textured = m.texture != nullptr && env.textures;
+  if (shader == Shader8::Flat) {
+    return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(t, id, m, gx0, gx1, y0, y1,
+                                                                      tileX0, tileY0, ids, color)
+                    : ShadeRows<Shader8::Flat, SurfaceKind::Plain>(t, id, m, gx0, gx1, y0, y1,
+                                                                   tileX0, tileY0, ids, color);
+  }
+  return textured ? ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(t, id, m, gx0, gx1, y0, y1,
+                                                                       tileX0, tileY0, ids, color)
+                  : ShadeRows<Shader8::Gouraud, SurfaceKind::Plain>(t, id, m, gx0, gx1, y0, y1,
+                                                                    tileX0, tileY0, ids, color);
 }
 
 }  // namespace gimbal::detail
