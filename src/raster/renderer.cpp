@@ -174,7 +174,10 @@ struct Renderer::Impl {
   struct alignas(64) Chunk {
     uint32_t instance = 0, count = 0;
     std::vector<Segment> segments;
+    // The chunk's triangles are tris[0, triCount): the array keeps its elements from frame to
+    // frame, so that a new triangle overwrites one instead of zeroing it first.
     std::vector<TriSetup> tris;
+    uint32_t triCount = 0;
     std::vector<Varying> clipped;
     struct Fixup {
       uint32_t triangle, corner, vertex;  // tris[triangle].v[corner] = &clipped[vertex]
@@ -362,7 +365,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   const size_t tiles = size_t(tilesX) * size_t(tilesY);
   for (size_t c = 0; c < chunkCount; ++c) {
     Chunk& chunk = chunks[c];
-    chunk.tris.clear();
+    chunk.triCount = 0;
     chunk.clipped.clear();
     chunk.fixups.clear();
     chunk.pairs.clear();
@@ -475,8 +478,9 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
     return;
   }
 
-  const auto local = static_cast<uint32_t>(chunk.tris.size());
-  TriSetup& t = chunk.tris.emplace_back();
+  const uint32_t local = chunk.triCount++;
+  if (local == chunk.tris.size()) chunk.tris.emplace_back();
+  TriSetup& t = chunk.tris[local];
   for (int e = 0; e < 3; ++e) {
     // Edge e runs between the two vertices other than o[e], in positive order.
     const int a = o[(e + 1) % 3], b = o[(e + 2) % 3];
@@ -1021,7 +1025,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
     for (size_t c = 0; c < im.chunkCount; ++c) {
       stats->trianglesClipped += im.chunks[c].clippedTriangles;
       stats->trianglesCulled += im.chunks[c].culled;
-      stats->trianglesDrawn += im.chunks[c].tris.size();
+      stats->trianglesDrawn += im.chunks[c].triCount;
     }
     for (const size_t p : im.tilePixels) stats->pixelsShaded += p;
   }
