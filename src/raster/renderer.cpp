@@ -28,8 +28,11 @@ using detail::kSubPixel;
 using detail::kSubPixelBits;
 using detail::kTileShift;
 using detail::kTileSize;
-constexpr uint32_t kVertexChunk = 8192;    // vertices per vertex-stage task
-constexpr uint32_t kTriangleChunk = 8192;  // input triangles per setup task
+constexpr uint32_t kVertexChunk = 8192;                  // vertices per vertex-stage task
+constexpr uint32_t kTriangleChunk = 8192;                // input triangles per setup task
+constexpr uint32_t kChunkVertices = 3 * kTriangleChunk;  // at most, per chunk
+constexpr uint16_t kNoSlot = 0xFFFF;                     // Chunk::slots: an index out of range
+static_assert(kChunkVertices < kNoSlot);
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
 constexpr size_t kPrefetch = 6;                   // triangles ahead in a tile's bin
@@ -152,6 +155,8 @@ struct Renderer::Impl {
     for (WorkerScratch& w : scratch) {
       w.a.resize(kVertexChunk);
       w.b.resize(kVertexChunk);
+      w.clip.resize(kChunkVertices);
+      w.screen.resize(kChunkVertices);
     }
   }
 
@@ -183,6 +188,16 @@ struct Renderer::Impl {
       uint32_t triangle, corner, vertex;  // tris[triangle].v[corner] = &clipped[vertex]
     };
     std::vector<Fixup> fixups;
+    // The vertices its triangles use, which the chunk's own task transforms to clip space and
+    // projects: so the setup reads what its own core just wrote, never another core's results
+    // (expensive to move between cores). `vertices` holds their mesh indices once each; `slots`
+    // each triangle corner's place in it (segment order; kNoSlot: out of range). Both are kept
+    // across frames and rebuilt when `source`, the indices they were built from, or
+    // `sourceVertexCount`, the mesh's vertex count, no longer match.
+    std::vector<uint32_t> vertices;
+    std::vector<uint16_t> slots;
+    std::vector<uint32_t> source;
+    size_t sourceVertexCount = 0;
     // Binning: (tile, triangle) pairs as emitted, then grouped by tile in one array (per-tile
     // vectors would put different chunks' small allocations side by side in the heap, and the
     // threads writing them would share cache lines).
@@ -197,6 +212,9 @@ struct Renderer::Impl {
   };
   struct WorkerScratch {
     std::vector<point3> a, b;
+    std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
+    std::vector<ScreenVertex> screen;  // and their projections
+    std::vector<uint16_t> slotOf;      // ListVertices: per mesh vertex, kNoSlot between uses
     alignas(64) std::array<float, kTileSize * kTileSize> depth;
     alignas(64) std::array<uint32_t, kTileSize * kTileSize> id;
     alignas(64) std::array<uint32_t, kTileSize * kTileSize> color;
@@ -206,7 +224,8 @@ struct Renderer::Impl {
                const color4& ambient, const RenderOptions& options);
   void VertexStage(const RenderOptions& options);
   void SetupStage(const RenderOptions& options);
-  void SetupChunk(Chunk& chunk, const RenderOptions& options);
+  void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker);
+  void ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s);
   void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
             const std::array<uint32_t, 3>& index, const LitColor& flat,
             const RenderOptions& options);
@@ -224,8 +243,6 @@ struct Renderer::Impl {
   detail::ThreadPool pool;
   std::vector<InstanceWork> instances;
   std::vector<VertexTask> vertexTasks;
-  std::vector<point4> clip;
-  std::vector<ScreenVertex> screen;  // per vertex, for triangles that need no clipping
   std::vector<Varying> varyings;
   std::vector<int32_t> vertexMaterial;   // -1: not referenced by any triangle
   std::vector<FrameMaterial> materials;  // the scene's, then the default one
@@ -329,8 +346,6 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
       }
     }
   }
-  clip.resize(vertexCount);
-  screen.resize(vertexCount);
   varyings.resize(vertexCount);
   halfW = 0.5f * float(options.width);
   halfH = 0.5f * float(options.height);
@@ -384,12 +399,6 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
     const Mesh& mesh = *w.mesh;
     const size_t n = t.end - t.begin;
     const std::span<const point3> positions(mesh.positions.data() + t.begin, n);
-    TransformPoints(positions, std::span<point4>(clip.data() + w.vertexBase + t.begin, n),
-                    w.toClip);
-    for (size_t i = 0; i < n; ++i) {
-      const size_t v = w.vertexBase + t.begin + i;
-      screen[v] = Project(clip[v], halfW, halfH);
-    }
     WorkerScratch& s = scratch[size_t(worker)];
     TransformPoints(positions, std::span<point3>(s.a.data(), n), w.toView);
     const bool hasNormals = mesh.normals.size() == mesh.positions.size();
@@ -598,27 +607,74 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
   }
 }
 
-void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
+void Renderer::Impl::ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s) {
+  const size_t n = mesh.positions.size();
+  bool same = chunk.sourceVertexCount == n && chunk.source.size() == size_t(chunk.count) * 3;
+  for (size_t at = 0, g = 0; same && g < chunk.segments.size(); ++g) {
+    const Segment& segment = chunk.segments[g];
+    const auto first = mesh.indices.begin() + ptrdiff_t(segment.first) * 3;
+    same = std::equal(first, first + ptrdiff_t(segment.count) * 3,
+                      chunk.source.begin() + ptrdiff_t(at));
+    at += size_t(segment.count) * 3;
+  }
+  if (same) return;
+  chunk.source.clear();
+  for (const Segment& segment : chunk.segments) {
+    const auto first = mesh.indices.begin() + ptrdiff_t(segment.first) * 3;
+    chunk.source.insert(chunk.source.end(), first, first + ptrdiff_t(segment.count) * 3);
+  }
+  chunk.sourceVertexCount = n;
+  if (s.slotOf.size() < n) s.slotOf.resize(n, kNoSlot);
+  chunk.vertices.clear();
+  chunk.slots.resize(chunk.source.size());
+  for (size_t i = 0; i < chunk.source.size(); ++i) {
+    const uint32_t v = chunk.source[i];
+    if (v >= n) {
+      chunk.slots[i] = kNoSlot;
+      continue;
+    }
+    if (s.slotOf[v] == kNoSlot) {
+      s.slotOf[v] = static_cast<uint16_t>(chunk.vertices.size());
+      chunk.vertices.push_back(v);
+    }
+    chunk.slots[i] = s.slotOf[v];
+  }
+  for (const uint32_t v : chunk.vertices) s.slotOf[v] = kNoSlot;  // clean for the next use
+}
+
+void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int worker) {
   const InstanceWork& w = instances[chunk.instance];
   const Mesh& mesh = *w.mesh;
-  const auto n = static_cast<uint32_t>(mesh.positions.size());
+  WorkerScratch& s = scratch[size_t(worker)];
+  ListVertices(chunk, mesh, s);
+  // One vertex's clip coordinates are the same in every chunk that uses it (scalar, not a batch
+  // kernel whose results could depend on a point's place in the batch): shared edges must meet.
+  for (size_t i = 0; i < chunk.vertices.size(); ++i) {
+    const point4 c = point4(mesh.positions[chunk.vertices[i]], 1.0f) * w.toClip;
+    s.clip[i] = c;
+    s.screen[i] = Project(c, halfW, halfH);
+  }
+  const ScreenVertex* screen = s.screen.data();
+  const point4* clip = s.clip.data();
   const bool flat = options.shading == Shading::Flat;
   const float g = guard;
+  const uint16_t* slot = chunk.slots.data();
   for (const Segment& segment : chunk.segments) {
     const int32_t material = segment.material;
-    for (uint32_t t = segment.first; t < segment.first + segment.count; ++t) {
-      const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
-      if (idx[0] >= n || idx[1] >= n || idx[2] >= n) {
+    for (uint32_t t = segment.first; t < segment.first + segment.count; ++t, slot += 3) {
+      if (slot[0] == kNoSlot || slot[1] == kNoSlot || slot[2] == kNoSlot) {
         ++chunk.culled;
         continue;
       }
+      const ScreenVertex &s0 = screen[slot[0]], &s1 = screen[slot[1]], &s2 = screen[slot[2]];
+      if (CulledOnScreen(s0, s1, s2, options.cull)) {
+        ++chunk.culled;
+        continue;
+      }
+      const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
       const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
                                              w.vertexBase + idx[2]};
-      if (CulledOnScreen(screen[index[0]], screen[index[1]], screen[index[2]], options.cull)) {
-        ++chunk.culled;
-        continue;
-      }
-      const std::array<point4, 3> p = {clip[index[0]], clip[index[1]], clip[index[2]]};
+      const std::array<point4, 3> p = {clip[slot[0]], clip[slot[1]], clip[slot[2]]};
       const int k0 = Classify(p[0], g), k1 = Classify(p[1], g), k2 = Classify(p[2], g);
       // Not finite, or outside one of the frustum's planes entirely: nothing to draw.
       if (((k0 | k1 | k2) & kNotFinite) != 0 || (k0 & k1 & k2 & kOutside) != 0) {
@@ -628,8 +684,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
       const LitColor face =
           flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
-        Emit(chunk, material, {screen[index[0]], screen[index[1]], screen[index[2]]}, index, face,
-             options);
+        Emit(chunk, material, {s0, s1, s2}, index, face, options);
       } else {
         ClipAndEmit(chunk, material,
                     {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
@@ -654,7 +709,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options) {
 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {
   pool.Run(static_cast<int>(chunkCount),
-           [&](int task, int) { SetupChunk(chunks[size_t(task)], options); });
+           [&](int task, int worker) { SetupChunk(chunks[size_t(task)], options, worker); });
 }
 
 // The depth test of four pixels of one triangle (the scalar loop's float operations): covered
