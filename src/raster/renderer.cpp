@@ -31,7 +31,9 @@ using detail::kTileSize;
 constexpr uint32_t kVertexChunk = 8192;                  // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;                // input triangles per setup task
 constexpr uint32_t kChunkVertices = 3 * kTriangleChunk;  // at most, per chunk
-constexpr uint16_t kNoSlot = 0xFFFF;                     // Chunk::slots: an index out of range
+constexpr uint16_t kNoSlot = 0xFFFF;
+constexpr size_t kTileSpans = 256;  // large triangles per tile whose row spans the shade pass gets
+                                    // // Chunk::slots: an index out of range
 static_assert(kChunkVertices < kNoSlot);
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
@@ -156,6 +158,7 @@ struct Renderer::Impl {
       w.a.resize(kVertexChunk);
       w.b.resize(kVertexChunk);
       w.clip.resize(kChunkVertices);
+      w.spans.resize(kTileSpans + 1);
       w.screen.resize(kChunkVertices);
     }
   }
@@ -215,6 +218,9 @@ struct Renderer::Impl {
     std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
     std::vector<ScreenVertex> screen;  // and their projections
     std::vector<uint16_t> slotOf;      // ListVertices: per mesh vertex, kNoSlot between uses
+    // The AVX2 raster pass's row spans of the tile's large triangles, in bin order (the shade
+    // pass walks the same order); the one past kTileSpans takes the rest and is not read.
+    std::vector<detail::RowSpans> spans;
     alignas(64) std::array<float, kTileSize * kTileSize> depth;
     alignas(64) std::array<uint32_t, kTileSize * kTileSize> id;
     alignas(64) std::array<uint32_t, kTileSize * kTileSize> color;
@@ -804,6 +810,7 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   s.depth.fill(1.0f);
   s.id.fill(kNoTriangle);
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
+  size_t large = 0;  // large triangles through RasterLargeAvx2 so far
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
@@ -829,7 +836,7 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
                                   s.id.data(), cut);
         } else {
           detail::RasterLargeAvx2(t, id, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(),
-                                  s.id.data(), cut);
+                                  s.id.data(), cut, s.spans[std::min(large++, kTileSpans)]);
         }
         continue;
       }
@@ -932,6 +939,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   s.color.fill(Image::Pack(options.background));
   detail::Fragment4 q;
   size_t shaded = 0;
+  size_t large = 0;  // as RasterTile counts them
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
@@ -952,6 +960,11 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
       const int gx0 = (std::max(t.minX, tileX0) - tileX0) & ~3;
       const int gx1 = std::min(t.maxX, tileX1 - 1) - tileX0;
       const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1 - 1);
+      const detail::RowSpans* spans = nullptr;
+      if (level >= SimdLevel::AVX2 && !t.small) {
+        if (large < kTileSpans) spans = &s.spans[large];
+        ++large;
+      }
       if (level >= SimdLevel::AVX2 && !std::is_void_v<Shader4>) {
         const auto kind = std::is_same_v<Shader, detail::FlatShader> ? detail::Shader8::Flat
                                                                      : detail::Shader8::Gouraud;
@@ -960,7 +973,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
         const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
         shaded +=
             detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start, gx1,
-                                      y0, y1, tileX0, tileY0, s.id.data(), s.color.data());
+                                      y0, y1, tileX0, tileY0, s.id.data(), s.color.data(), spans);
         continue;
       }
       bool begun = false;

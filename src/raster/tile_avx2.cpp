@@ -572,7 +572,7 @@ namespace {
 template <bool kCut>
 GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
-                                 DepthTest8& test) {
+                                 DepthTest8& test, RowSpans& spans) {
   const __m256 zA = _mm256_set1_ps(t.zA), refX = _mm256_set1_ps(t.refX);
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   const __m256 lanePx =
@@ -580,11 +580,18 @@ GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1,
                     _mm256_set1_ps(0.5f));
   for (int y = y0; y <= y1; ++y) {
     int lo = 0, hi = 0;
-    if (!SpanOfRow(t, y, x0, x1, lo, hi)) continue;
+    const size_t r = size_t(y - tileY0);
+    if (!SpanOfRow(t, y, x0, x1, lo, hi)) {
+      spans.lo[r] = 1;
+      spans.hi[r] = 0;
+      continue;
+    }
     const float dy = (float(y) + 0.5f) - t.refY;
     const __m256 zRow = _mm256_set1_ps(t.z0 + t.zB * dy);
-    const size_t row = size_t(y - tileY0) * kTileSize;
+    const size_t row = r * kTileSize;
     const int l = lo - tileX0, h = hi - tileX0;
+    spans.lo[r] = static_cast<uint8_t>(l);
+    spans.hi[r] = static_cast<uint8_t>(h);
     const __m256i loV = _mm256_set1_epi32(l - 1), hiV = _mm256_set1_epi32(h + 1);
     for (int gx = l & ~7; gx <= h; gx += 8) {
       const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
@@ -607,13 +614,13 @@ GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1,
 
 GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
-                                 const FrameMaterial* cut) {
+                                 const FrameMaterial* cut, RowSpans& spans) {
   DepthTest8 test;
   MakeDepthTest(test, t, id, tileX0, cut);
   if (test.cut != nullptr) {
-    RasterLargeRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+    RasterLargeRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test, spans);
   } else {
-    RasterLargeRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+    RasterLargeRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test, spans);
   }
 }
 
@@ -623,14 +630,16 @@ namespace {
 template <Shader8 kShader, SurfaceKind kKind>
 GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
                              int gx1, int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                             uint32_t* color) {
+                             uint32_t* color, const RowSpans* spans) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   Fragment8 q;
   bool begun = false;
   size_t shaded = 0;
   for (int y = y0; y <= y1; ++y) {
-    const size_t row = size_t(y - tileY0) * kTileSize;
-    for (int gx = gx0; gx <= gx1; gx += 8) {
+    const size_t r = size_t(y - tileY0), row = r * kTileSize;
+    const int first = spans != nullptr ? spans->lo[r] & ~7 : gx0;
+    const int last = spans != nullptr ? spans->hi[r] : gx1;
+    for (int gx = first; gx <= last; gx += 8) {
       const __m256i hit = _mm256_cmpeq_epi32(
           _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ids + row + size_t(gx))), id8);
       const int active = Mask(hit);
@@ -662,21 +671,21 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
 GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
                                      const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
                                      int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                                     uint32_t* color) {
+                                     uint32_t* color, const RowSpans* spans) {
   if (m.lightmap != nullptr && env.textures)
     return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
-                                                           tileY0, ids, color);
+                                                           tileY0, ids, color, spans);
   const bool textured = m.texture != nullptr && env.textures;
   if (shader == Shader8::Flat) {
-    return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(t, id, m, gx0, gx1, y0, y1,
-                                                                      tileX0, tileY0, ids, color)
-                    : ShadeRows<Shader8::Flat, SurfaceKind::Plain>(t, id, m, gx0, gx1, y0, y1,
-                                                                   tileX0, tileY0, ids, color);
+    return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
+                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans)
+                    : ShadeRows<Shader8::Flat, SurfaceKind::Plain>(
+                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans);
   }
-  return textured ? ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(t, id, m, gx0, gx1, y0, y1,
-                                                                       tileX0, tileY0, ids, color)
-                  : ShadeRows<Shader8::Gouraud, SurfaceKind::Plain>(t, id, m, gx0, gx1, y0, y1,
-                                                                    tileX0, tileY0, ids, color);
+  return textured ? ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(
+                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans)
+                  : ShadeRows<Shader8::Gouraud, SurfaceKind::Plain>(
+                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans);
 }
 
 }  // namespace gimbal::detail

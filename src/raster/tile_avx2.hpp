@@ -13,14 +13,22 @@
 
 namespace gimbal::detail {
 
+// A large triangle's covered columns in each row of a tile, [lo, hi] in tile coordinates (lo > hi:
+// none), as the raster pass found them: the shade pass visits only those groups.
+struct RowSpans {
+  uint8_t lo[kTileSize], hi[kTileSize];
+};
+
 // Depth-tests the covered pixels of `t` in [x0, x1] x [y0, y1] (screen pixels inside the tile at
 // (tileX0, tileY0)); the pixels that pass take its depth and `id`. Small triangles
 // (TriSetup::small) by edge functions, large ones by exact spans per row. With a cut-out
 // material `cut` (FrameMaterial::alphaTest), only where its texture's alpha is >= 1/2.
 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1, int tileX0,
                      int tileY0, float* depth, uint32_t* ids, const FrameMaterial* cut);
+// RasterLargeAvx2 also records each row's span in `spans` (RowSpans), for the shade pass.
 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1, int tileX0,
-                     int tileY0, float* depth, uint32_t* ids, const FrameMaterial* cut);
+                     int tileY0, float* depth, uint32_t* ids, const FrameMaterial* cut,
+                     RowSpans& spans);
 
 // Where the groups of eight pixels covering tile columns [left, right] start: at `left` (so a
 // box up to 8 wide is one group a row), or further left where groups from there would run past
@@ -34,9 +42,10 @@ enum class Shader8 { Flat, Gouraud };
 
 // Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] that the
 // visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many. Groups
-// start at gx0 (GroupStart or a multiple of 8) and stay inside the row.
+// start at gx0 (GroupStart or a multiple of 8) and stay inside the row; with `spans` (a large
+// triangle's), only those of each row's span, from a multiple of 8.
 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
-                         int tileY0, const uint32_t* ids, uint32_t* color);
+                         int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans);
 
 }  // namespace gimbal::detail
