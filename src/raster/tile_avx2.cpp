@@ -28,6 +28,9 @@ struct Fragment8 {
   Fragment f;
   bool noSpecular;     // the triangle's vertices have none (so its interpolation is exactly 0)
   __m256 uv[2][2][3];  // textured: the vertices' u and v of both sets, across the lanes
+  // Per set: level 0 of its texture when every pixel samples it (Fragment::levelZero) and its
+  // addressing needs no division (LaneAddressable), so that no group checks either again.
+  const Texture::Level* level0[2];
   __m256 b0, b1, b2, invW;
 };
 
@@ -38,7 +41,13 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   q.f.FindLevelZero();
   auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
   q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
+  q.level0[0] = q.level0[1] = nullptr;
   if (m.texture == nullptr && m.lightmap == nullptr) return;
+  for (int set = 0; set < 2; ++set) {
+    const Texture* tex = set == 0 ? m.texture : m.lightmap;
+    if (tex != nullptr && q.f.levelZero[set] && LaneAddressable(*tex, tex->levels[0]))
+      q.level0[set] = &tex->levels[0];
+  }
   for (int k = 0; k < 3; ++k) {
     const Varying& v = *t.v[k];
     q.uv[0][0][k] = _mm256_set1_ps(v.uv0.u);
@@ -303,16 +312,9 @@ GIMBAL_AVX2 __attribute__((noinline)) __m256i SampleLanes8(const Texture& tex, _
                        _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ay)));
 }
 
-// SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
-GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
-                                        int active) {
-  const int first = std::countr_zero(unsigned(active));
-  const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
-  const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
-  const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
-  if ((same & active) != active || !LaneAddressable(tex, l0))
-    return SampleLanes8(tex, u, v, level, active);
-  // One level for all lanes: addresses across the lanes.
+// SampleTexel4 for eight lanes all in level l0 of `tex`, whose addressing needs no division.
+GIMBAL_AVX2 inline __m256i SampleLevel8(const Texture& tex, const Texture::Level& l0, __m256 u,
+                                        __m256 v) {
   const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
   const __m256i mask8 = _mm256_set1_epi32(0xFF);
   const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
@@ -323,6 +325,18 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   return BilerpTexels8(t00, t10, t01, t11, ax, ay);
 }
 
+// SampleTexel4 for eight lanes in the mip levels `level`; `active` lanes only.
+GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, __m256i level,
+                                        int active) {
+  const int first = std::countr_zero(unsigned(active));
+  const __m256i firstLevel = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(first));
+  const int same = Mask(_mm256_cmpeq_epi32(level, firstLevel));
+  const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
+  if ((same & active) != active || !LaneAddressable(tex, l0))
+    return SampleLanes8(tex, u, v, level, active);
+  return SampleLevel8(tex, l0, u, v);  // one level for all lanes
+}
+
 GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
   return _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(g), _mm256_mul_ps(c, wd)), invW);
 }
@@ -331,6 +345,7 @@ GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) 
 GIMBAL_AVX2 inline __m256i SampleBytes8(const Fragment8& q, const Texture& tex, int set,
                                         int active) {
   const __m256 u = Mix(q, q.uv[set][0]), v = Mix(q, q.uv[set][1]);
+  if (q.level0[set] != nullptr) return SampleLevel8(tex, *q.level0[set], u, v);
   __m256i level = _mm256_setzero_si256();
   if (!q.f.levelZero[set]) {
     const float* g = q.f.uvGrad[set];
