@@ -295,7 +295,11 @@ TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
   Scene s;
   s.meshes.push_back(Sphere(1.0f, 37, 23, 0));
   s.meshes.push_back(Torus(1.0f, 0.4f, 41, 17, 0));
-  for (int mesh = 0; mesh < 2; ++mesh) {
+  // Over 30K triangles: several setup chunks, each transforming the vertices it uses itself, so
+  // edges shared across chunks must still meet exactly.
+  s.meshes.push_back(Sphere(1.0f, 181, 97, 0));
+  ASSERT_GT(s.meshes[2].indices.size() / 3, 30000u);
+  for (int mesh = 0; mesh < 3; ++mesh) {
     Scene one;
     one.meshes.push_back(s.meshes[size_t(mesh)]);
     one.instances.push_back(
@@ -308,7 +312,7 @@ TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
     const auto b = Renderer(both).Coverage(one, v);
     size_t covered = 0;
     for (size_t i = 0; i < a.size(); ++i) {
-      if (mesh == 0) {  // convex: one front face and one back face per pixel
+      if (mesh != 1) {  // convex: one front face and one back face per pixel
         ASSERT_LE(a[i], 1);
         ASSERT_EQ(b[i], 2 * a[i]);
       } else {  // the torus: an even count everywhere, front faces half of it
@@ -319,6 +323,33 @@ TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
     }
     EXPECT_GT(covered, 1000u);
   }
+}
+
+TEST(Renderer, ARendererFollowsIndicesChangedBetweenFrames) {
+  // The setup chunks keep the vertex lists they built from a mesh's indices across frames; new
+  // indices of the same count must still be drawn as they are.
+  Scene s;
+  s.meshes.push_back(Sphere(1.0f, 121, 61, 0));
+  s.instances.push_back({0, matrix4::Translation(point3(0.2f, 0.0f, 3.5f))});
+  const View v = MakeView(FrontCamera(), kW, kH);
+  Renderer kept(Options(Shading::Gouraud));
+  Image before, after, fresh;
+  kept.Render(s, v, before);
+  // Reverse every triangle in the second half, then move the first half's onto other vertices.
+  std::vector<uint32_t>& idx = s.meshes[0].indices;
+  for (size_t t = idx.size() / 6; t < idx.size() / 3; ++t)
+    std::swap(idx[t * 3 + 1], idx[t * 3 + 2]);
+  const auto n = static_cast<uint32_t>(s.meshes[0].positions.size());
+  for (size_t i = 0; i < idx.size() / 2; ++i) idx[i] = (idx[i] + 7) % n;
+  kept.Render(s, v, after);
+  Renderer(Options(Shading::Gouraud)).Render(s, v, fresh);
+  EXPECT_NE(before.pixels, after.pixels);
+  EXPECT_EQ(after.pixels, fresh.pixels);
+  // And an index out of range drops its triangle, as on a first frame.
+  idx[idx.size() - 1] = n + 5;
+  kept.Render(s, v, after);
+  Renderer(Options(Shading::Gouraud)).Render(s, v, fresh);
+  EXPECT_EQ(after.pixels, fresh.pixels);
 }
 
 TEST(Renderer, CameraInsideABoxSeesWallsEverywhere) {
