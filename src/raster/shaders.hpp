@@ -67,10 +67,17 @@ struct Fragment {
       }
     }
   }
-  // Sets levelZero from a conservative bound of the footprint over the triangle (after Begin;
-  // the SIMD paths use it to skip per-pixel mip selection).
-  void FindLevelZero() {
+  // Sets levelZero from a conservative bound of the footprint over the triangle's pixels whose
+  // centres lie in [x0, x1] x [y0, y1] (after Begin; the SIMD paths use it to skip per-pixel mip
+  // selection, and pass a tile's part of the triangle: nearer the eye than the rest, it is
+  // more often magnified).
+  void FindLevelZero(float x0, float y0, float x1, float y1) {
     const TriSetup& t = *tri;
+    // W = 1/w is affine on the screen: its least over the rectangle is at a corner.
+    auto wAt = [&](float x, float y) {
+      return t.invW[0] + dWdx * (x - t.refX) + dWdy * (y - t.refY);
+    };
+    const float rectMinInvW = std::min({wAt(x0, y0), wAt(x1, y0), wAt(x0, y1), wAt(x1, y1)});
     for (int set = 0; set < 2; ++set) {
       const Texture* tex = set == 0 ? material->texture : material->lightmap;
       if (tex == nullptr) continue;
@@ -81,6 +88,7 @@ struct Fragment {
         maxV = std::max(maxV, std::fabs(uv.v));
         minInvW = std::min(minInvW, t.invW[i]);
       }
+      minInvW = std::max(minInvW, rectMinInvW);  // both bound W from below on those pixels
       if (!(minInvW > 0.0f)) continue;
       const float* g = uvGrad[set];
       // Inside the triangle u and v lie within their vertices' ranges and w = 1/W within theirs,

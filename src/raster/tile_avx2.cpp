@@ -34,11 +34,13 @@ struct Fragment8 {
   __m256 b0, b1, b2, invW;
 };
 
-// Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound, whether
-// the triangle has a specular to interpolate, and its texture coordinates ready for the lanes.
-GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m) {
+// Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound over the
+// pixel centres in [x0, x1] x [y0, y1], whether the triangle has a specular to interpolate, and
+// its texture coordinates ready for the lanes.
+GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m, float x0,
+                               float y0, float x1, float y1) {
   q.f.Begin(t, m);
-  q.f.FindLevelZero();
+  q.f.FindLevelZero(x0, y0, x1, y1);
   auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
   q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
   q.level0[0] = q.level0[1] = nullptr;
@@ -450,7 +452,9 @@ GIMBAL_AVX2 inline void MakeDepthTest(DepthTest8& k, const TriSetup& t, uint32_t
   k.id8 = _mm256_set1_epi32(static_cast<int>(id));
   k.tileX0 = _mm256_set1_epi32(tileX);
   k.cut = cut != nullptr ? cut->texture : nullptr;
-  if (k.cut != nullptr) Begin8(k.f, t, *cut);
+  if (k.cut != nullptr)
+    Begin8(k.f, t, *cut, float(t.minX) + 0.5f, float(t.minY) + 0.5f, float(t.maxX) + 0.5f,
+           float(t.maxY) + 0.5f);
 }
 
 GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, __m256 zRow, int x,
@@ -659,8 +663,9 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
           _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ids + row + size_t(gx))), id8);
       const int active = Mask(hit);
       if (active == 0) continue;
-      if (!begun) {
-        Begin8(q, t, m);
+      if (!begun) {  // bounds over the triangle's part of the tile
+        Begin8(q, t, m, float(std::max(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
+               float(tileX0 + gx1) + 0.5f, float(y1) + 0.5f);
         begun = true;
       }
       At(q, tileX0 + gx, y);
