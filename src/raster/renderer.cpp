@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <thread>
 #include <type_traits>
@@ -152,6 +153,19 @@ Camera FramingCamera(const Scene& scene, float fovX, int width, int height) {
   return c;
 }
 
+// Copies a row of n 32-bit values into the frame with streaming stores where it can (the frame is
+// written once and not read back: a plain store would first read each line in). `from` is
+// 16-byte aligned; the caller fences before the frame is read.
+inline void StreamRow(void* to, const void* from, size_t n) {
+  if (reinterpret_cast<uintptr_t>(to) % 16 != 0 || n % 4 != 0) {
+    std::memcpy(to, from, n * 4);
+    return;
+  }
+  auto* d = static_cast<__m128i*>(to);
+  const auto* f = static_cast<const __m128i*>(from);
+  for (size_t i = 0; i < n / 4; ++i) _mm_stream_si128(d + i, _mm_load_si128(f + i));
+}
+
 struct Renderer::Impl {
   explicit Impl(int threads) : pool(threads), scratch(static_cast<size_t>(threads)) {
     for (WorkerScratch& w : scratch) {
@@ -238,6 +252,9 @@ struct Renderer::Impl {
   void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
                    const LitColor& flat, const RenderOptions& options);
   void RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
+  // A tile that no triangle touches: the background (and depth 1) straight into the frame,
+  // without the tile buffers. False when some triangle does touch it.
+  bool FillEmptyTile(int tile, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
@@ -256,6 +273,10 @@ struct Renderer::Impl {
   size_t chunkCount = 0;
   std::vector<WorkerScratch> scratch;
   std::vector<size_t> tilePixels;
+  // A tile's buffers as cleared, copied in with memcpy (which picks the widest stores the CPU
+  // has; this file is built for the baseline ISA): the frame's background, and depth 1.
+  alignas(64) std::array<uint32_t, kTileSize * kTileSize> clearColor;
+  alignas(64) std::array<float, kTileSize * kTileSize> clearDepth;
   std::vector<uint16_t>* coverage = nullptr;  // Coverage(): count instead of depth-testing
   LightRig rig;
   detail::ShadeEnv env;
@@ -394,6 +415,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     chunk.clippedTriangles = chunk.culled = 0;
   }
   tilePixels.assign(tiles, 0);
+  clearColor.fill(Image::Pack(options.background));
+  clearDepth.fill(1.0f);
   guard = kGuardPixels / (0.5f * float(std::max(options.width, options.height))) - 1.0f;
 }
 
@@ -807,8 +830,9 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
   const int tileY1 = std::min(tileY0 + kTileSize, options.height) - 1;
-  s.depth.fill(1.0f);
-  s.id.fill(kNoTriangle);
+  std::memcpy(s.depth.data(), clearDepth.data(), sizeof(clearDepth));
+  static_assert(kNoTriangle == 0xFFFFFFFFu);
+  std::memset(s.id.data(), 0xFF, sizeof(s.id));
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
   size_t large = 0;  // large triangles through RasterLargeAvx2 so far
   for (size_t c = 0; c < chunkCount; ++c) {
@@ -936,7 +960,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
   const int tileY1 = std::min(tileY0 + kTileSize, options.height);
-  s.color.fill(Image::Pack(options.background));
+  std::memcpy(s.color.data(), clearColor.data(), sizeof(clearColor));
   detail::Fragment4 q;
   size_t shaded = 0;
   size_t large = 0;  // as RasterTile counts them
@@ -1010,11 +1034,30 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   for (int y = tileY0; y < tileY1; ++y) {
     const size_t row = size_t(y - tileY0) * kTileSize;
     const size_t at = size_t(y) * size_t(options.width) + size_t(tileX0);
-    std::copy_n(s.color.data() + row, tileX1 - tileX0, out.pixels.data() + at);
+    StreamRow(out.pixels.data() + at, s.color.data() + row, size_t(tileX1 - tileX0));
     if (depth != nullptr)
-      std::copy_n(s.depth.data() + row, tileX1 - tileX0, depth->data.data() + at);
+      StreamRow(depth->data.data() + at, s.depth.data() + row, size_t(tileX1 - tileX0));
   }
+  _mm_sfence();
   tilePixels[size_t(tile)] = shaded;
+}
+
+bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image& out,
+                                   ImageF* depth) {
+  for (size_t c = 0; c < chunkCount; ++c)
+    if (!chunks[c].Bin(tile).empty()) return false;
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width);
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height);
+  const auto w = size_t(tileX1 - tileX0);
+  for (int y = tileY0; y < tileY1; ++y) {
+    const size_t at = size_t(y) * size_t(options.width) + size_t(tileX0);
+    StreamRow(out.pixels.data() + at, clearColor.data(), w);
+    if (depth != nullptr) StreamRow(depth->data.data() + at, clearDepth.data(), w);
+  }
+  _mm_sfence();
+  tilePixels[size_t(tile)] = 0;
+  return true;
 }
 
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
@@ -1055,6 +1098,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   auto run = [&](auto shader) {
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
+      if (im.FillEmptyTile(tile, o, out, depth)) return;
       im.RasterTile(tile, worker, o, level);
       if (level == SimdLevel::Scalar) {
         im.ShadeTile<S>(tile, worker, o, out, depth);
