@@ -72,6 +72,7 @@ struct Fragment {
   // selection, and pass a tile's part of the triangle: nearer the eye than the rest, it is
   // more often magnified).
   void FindLevelZero(float x0, float y0, float x1, float y1) {
+    if (material->texture == nullptr && material->lightmap == nullptr) return;
     const TriSetup& t = *tri;
     // W = 1/w is affine on the screen: its least over the rectangle is at a corner.
     auto wAt = [&](float x, float y) {
