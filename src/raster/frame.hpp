@@ -37,11 +37,12 @@ struct FrameMaterial {
 
 // A triangle ready for the tiles: fixed-point screen vertices (8 sub-pixel bits) with edge
 // functions positive inside, and float planes over pixel centres for depth and the screen-space
-// barycentrics of vertices 1 and 2.
-struct TriSetup {
+// barycentrics of vertices 1 and 2. Two cache lines: the setup writes one per triangle and the
+// tiles read it back, on other cores (flat shading's colour lives beside, in Chunk::flat).
+struct alignas(64) TriSetup {
   int64_t c[3];        // edge constants (top-left bias folded in)
   int32_t a[3], b[3];  // edge gradients: e = a * sx + b * sy + c at fixed-point sample (sx, sy)
-  int32_t minX, minY, maxX, maxY;  // covered pixel range, inclusive
+  int16_t minX, minY, maxX, maxY;  // covered pixel range, inclusive (sides up to kMaxSide)
   // Planes over pixel centres (x, y), relative to vertex 0 at (refX, refY) for precision:
   // depth = z0 + zA * (x - refX) + zB * (y - refY); the screen-space barycentric of vertex k
   // (k = 1, 2) = bA[k - 1] * (x - refX) + bB[k - 1] * (y - refY).
@@ -49,11 +50,14 @@ struct TriSetup {
   float z0, zA, zB;
   float bA[2], bB[2];
   float invW[3];
-  const Varying* v[3];
+  // The vertices: v0, and the others at v0 + dv[0] and v0 + dv[1] in the same array.
+  const Varying* v0;
+  int32_t dv[2];
   int32_t material;
-  bool small;     // extents under 64 pixels: edge functions over its box fit in int32
-  LitColor flat;  // flat shading: the triangle's colour
+  bool small;  // extents under 64 pixels: edge functions over its box fit in int32
+  const Varying& V(int k) const { return k == 0 ? *v0 : v0[dv[k - 1]]; }
 };
+static_assert(sizeof(TriSetup) == 128);
 
 inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0
   const int64_t q = n / d;

@@ -200,9 +200,10 @@ struct Renderer::Impl {
     // frame, so that a new triangle overwrites one instead of zeroing it first.
     std::vector<TriSetup> tris;
     uint32_t triCount = 0;
+    std::vector<LitColor> flat;  // flat shading: each triangle's colour, as tris (kept likewise)
     std::vector<Varying> clipped;
     struct Fixup {
-      uint32_t triangle, corner, vertex;  // tris[triangle].v[corner] = &clipped[vertex]
+      uint32_t triangle, vertex;  // tris[triangle].v0 = &clipped[vertex]
     };
     std::vector<Fixup> fixups;
     // The vertices its triangles use, which the chunk's own task transforms to clip space and
@@ -528,10 +529,10 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
     t.b[e] = static_cast<int32_t>(B);
     t.c[e] = -(A * X[a] + B * Y[a]) - (topLeft ? 0 : 1);
   }
-  t.minX = static_cast<int32_t>(x0);
-  t.maxX = static_cast<int32_t>(x1);
-  t.minY = static_cast<int32_t>(y0);
-  t.maxY = static_cast<int32_t>(y1);
+  t.minX = static_cast<int16_t>(x0);
+  t.maxX = static_cast<int16_t>(x1);
+  t.minY = static_cast<int16_t>(y0);
+  t.maxY = static_cast<int16_t>(y1);
 
   // Float planes from the snapped coordinates, relative to vertex o[0].
   double fx[3], fy[3];
@@ -554,19 +555,24 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
   t.z0 = z[o[0]];
   t.zA = static_cast<float>(dz1 * a1 + dz2 * a2);
   t.zB = static_cast<float>(dz1 * b1 + dz2 * b2);
-  for (int k = 0; k < 3; ++k) {
-    t.invW[k] = invW[o[k]];
-    const uint32_t i = index[size_t(o[k])];
-    if ((i & kClippedVertex) == 0) {
-      t.v[k] = &varyings[i];
-    } else {  // chunk.clipped may still grow: a pointer once the chunk is done
-      t.v[k] = nullptr;
-      chunk.fixups.push_back({local, uint32_t(k), i & ~kClippedVertex});
-    }
+  for (int k = 0; k < 3; ++k) t.invW[k] = invW[o[k]];
+  // All three vertices are in varyings, or all three in chunk.clipped (which may still grow: a
+  // pointer once the chunk is done).
+  const uint32_t i0 = index[size_t(o[0])] & ~kClippedVertex;
+  for (int k = 1; k < 3; ++k)
+    t.dv[k - 1] = static_cast<int32_t>(int64_t(index[size_t(o[k])] & ~kClippedVertex) - i0);
+  if ((index[size_t(o[0])] & kClippedVertex) == 0) {
+    t.v0 = &varyings[i0];
+  } else {
+    t.v0 = nullptr;
+    chunk.fixups.push_back({local, i0});
   }
   t.material = material;
   t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
-  t.flat = flat;
+  if (options.shading == Shading::Flat) {
+    if (local == chunk.flat.size()) chunk.flat.emplace_back();
+    chunk.flat[local] = flat;
+  }
   for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
     for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
       chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
@@ -732,8 +738,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
   // The chunk's arrays no longer grow: clipped vertices get their pointers.
-  for (const Chunk::Fixup& f : chunk.fixups)
-    chunk.tris[f.triangle].v[f.corner] = &chunk.clipped[f.vertex];
+  for (const Chunk::Fixup& f : chunk.fixups) chunk.tris[f.triangle].v0 = &chunk.clipped[f.vertex];
 }
 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {
@@ -850,8 +855,8 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
-      const int x0 = std::max(t.minX, tileX0), x1 = std::min(t.maxX, tileX1);
-      const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1);
+      const int x0 = std::max<int>(t.minX, tileX0), x1 = std::min<int>(t.maxX, tileX1);
+      const int y0 = std::max<int>(t.minY, tileY0), y1 = std::min<int>(t.maxY, tileY1);
       const FrameMaterial& material = materials[size_t(t.material)];
       if (level >= SimdLevel::AVX2 && cover == nullptr) {
         const FrameMaterial* cut = material.alphaTest ? &material : nullptr;
@@ -937,8 +942,10 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
       }
       if (id != lastId) {
         lastId = id;
-        const TriSetup& t = chunks[id >> 16].tris[id & 0xFFFFu];
+        const Chunk& chunk = chunks[id >> 16];
+        const TriSetup& t = chunk.tris[id & 0xFFFFu];
         f.Begin(t, materials[size_t(t.material)]);
+        f.flat = options.shading == Shading::Flat ? &chunk.flat[id & 0xFFFFu] : nullptr;
       }
       f.At(x, y);
       dst[x] = Image::Pack(shader.Shade(f, env));
@@ -972,18 +979,21 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
       // The triangles are in the cache from the raster pass, their vertices not (a mesh's
       // vertices are all over its array): fetch those of a triangle a few ahead.
       if (b + kPrefetch < bin.size()) {
-        for (const Varying* v : chunk.tris[bin[b + kPrefetch]].v) {
+        const TriSetup& ahead = chunk.tris[bin[b + kPrefetch]];
+        for (int k = 0; k < 3; ++k) {
+          const Varying* v = &ahead.V(k);
           __builtin_prefetch(reinterpret_cast<const char*>(v));
           __builtin_prefetch(reinterpret_cast<const char*>(v + 1) - 1);
         }
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
+      const LitColor* flat = options.shading == Shading::Flat ? &chunk.flat[local] : nullptr;
       const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
       // Groups of four from a multiple of four in tile coordinates (the buffers are 64 wide).
-      const int gx0 = (std::max(t.minX, tileX0) - tileX0) & ~3;
-      const int gx1 = std::min(t.maxX, tileX1 - 1) - tileX0;
-      const int y0 = std::max(t.minY, tileY0), y1 = std::min(t.maxY, tileY1 - 1);
+      const int gx0 = (std::max<int>(t.minX, tileX0) - tileX0) & ~3;
+      const int gx1 = std::min<int>(t.maxX, tileX1 - 1) - tileX0;
+      const int y0 = std::max<int>(t.minY, tileY0), y1 = std::min<int>(t.maxY, tileY1 - 1);
       const detail::RowSpans* spans = nullptr;
       if (level >= SimdLevel::AVX2 && !t.small) {
         if (large < kTileSpans) spans = &s.spans[large];
@@ -993,11 +1003,11 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
         const auto kind = std::is_same_v<Shader, detail::FlatShader> ? detail::Shader8::Flat
                                                                      : detail::Shader8::Gouraud;
         // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
-        const int left = std::max(t.minX, tileX0) - tileX0;
+        const int left = std::max<int>(t.minX, tileX0) - tileX0;
         const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
-        shaded +=
-            detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start, gx1,
-                                      y0, y1, tileX0, tileY0, s.id.data(), s.color.data(), spans);
+        shaded += detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start,
+                                            gx1, y0, y1, tileX0, tileY0, s.id.data(),
+                                            s.color.data(), spans, flat);
         continue;
       }
       bool begun = false;
@@ -1011,6 +1021,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           if (active == 0) continue;
           if (!begun) {
             q.f.Begin(t, materials[size_t(t.material)]);
+            q.f.flat = flat;
             begun = true;
           }
           q.At(tileX0 + gx, y);

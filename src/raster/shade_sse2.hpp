@@ -210,8 +210,8 @@ inline __m128i SampleTexel4(const Texture& tex, __m128 u, __m128 v, __m128 dudx,
 // Fragment::SampleBytes across the lanes.
 inline __m128i SampleBytes4(const Fragment4& q, const Texture& tex, int set, int active) {
   const TriSetup& t = *q.f.tri;
-  const uv2 &p0 = set == 0 ? t.v[0]->uv0 : t.v[0]->uv1, &p1 = set == 0 ? t.v[1]->uv0 : t.v[1]->uv1,
-            &p2 = set == 0 ? t.v[2]->uv0 : t.v[2]->uv1;
+  const uv2 &p0 = set == 0 ? t.V(0).uv0 : t.V(0).uv1, &p1 = set == 0 ? t.V(1).uv0 : t.V(1).uv1,
+            &p2 = set == 0 ? t.V(2).uv0 : t.V(2).uv1;
   const __m128 u = q.Mix(p0.u, p1.u, p2.u), v = q.Mix(p0.v, p1.v, p2.v);
   const float* g = q.f.uvGrad[set];
   const __m128 wx = _mm_set1_ps(q.f.dWdx), wy = _mm_set1_ps(q.f.dWdy);
@@ -262,7 +262,7 @@ __attribute__((always_inline)) inline __m128i Surface4(const Fragment4& q, const
 struct FlatShader4 {
   __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
                                                        int active) {
-    const LitColor& lit = q.f.tri->flat;
+    const LitColor& lit = *q.f.flat;
     const Color4x4 d{_mm_set1_ps(lit.diffuse.r), _mm_set1_ps(lit.diffuse.g),
                      _mm_set1_ps(lit.diffuse.b), _mm_set1_ps(lit.diffuse.a)};
     const __m128 s[3] = {_mm_set1_ps(lit.specular.r), _mm_set1_ps(lit.specular.g),
@@ -274,7 +274,7 @@ struct FlatShader4 {
 struct GouraudShader4 {
   __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
                                                        int active) {
-    const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
+    const Varying &a = q.f.tri->V(0), &b = q.f.tri->V(1), &c = q.f.tri->V(2);
     const Color4x4 d{
         q.Mix(a.diffuse.r, b.diffuse.r, c.diffuse.r), q.Mix(a.diffuse.g, b.diffuse.g, c.diffuse.g),
         q.Mix(a.diffuse.b, b.diffuse.b, c.diffuse.b), q.Mix(a.diffuse.a, b.diffuse.a, c.diffuse.a)};

@@ -29,6 +29,7 @@ struct ShadeEnv {
 // One covered pixel of one triangle.
 struct Fragment {
   const TriSetup* tri;
+  const LitColor* flat;  // flat shading: the triangle's colour (set by the caller)
   const FrameMaterial* material;
   float b[3];              // perspective-correct barycentrics (sum 1)
   float W;                 // sum of the screen-space barycentrics times 1/w
@@ -58,7 +59,7 @@ struct Fragment {
       float* g = uvGrad[set];
       g[0] = g[1] = g[2] = g[3] = 0.0f;
       for (int i = 0; i < 3; ++i) {
-        const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
+        const uv2& uv = set == 0 ? t.V(i).uv0 : t.V(i).uv1;
         const float qx = dLdx[i] * t.invW[i], qy = dLdy[i] * t.invW[i];
         g[0] += qx * uv.u;
         g[1] += qy * uv.u;
@@ -84,7 +85,7 @@ struct Fragment {
       if (tex == nullptr) continue;
       float maxU = 0.0f, maxV = 0.0f, minInvW = t.invW[0];
       for (int i = 0; i < 3; ++i) {
-        const uv2& uv = set == 0 ? t.v[i]->uv0 : t.v[i]->uv1;
+        const uv2& uv = set == 0 ? t.V(i).uv0 : t.V(i).uv1;
         maxU = std::max(maxU, std::fabs(uv.u));
         maxV = std::max(maxV, std::fabs(uv.v));
         minInvW = std::min(minInvW, t.invW[i]);
@@ -122,10 +123,10 @@ struct Fragment {
 
   template <class T>
   T Mix(T Varying::*field) const {
-    return tri->v[0]->*field * b[0] + tri->v[1]->*field * b[1] + tri->v[2]->*field * b[2];
+    return tri->V(0).*field * b[0] + tri->V(1).*field * b[1] + tri->V(2).*field * b[2];
   }
   uv2 MixUv(uv2 Varying::*field) const {
-    const uv2 &p = tri->v[0]->*field, &q = tri->v[1]->*field, &r = tri->v[2]->*field;
+    const uv2 &p = tri->V(0).*field, &q = tri->V(1).*field, &r = tri->V(2).*field;
     return {p.u * b[0] + q.u * b[1] + r.u * b[2], p.v * b[0] + q.v * b[1] + r.v * b[2]};
   }
   // A texture lookup with the uv footprint derived analytically from the triangle's planes:
@@ -154,9 +155,7 @@ __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const Sh
 }
 
 struct FlatShader {
-  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
-    return Surface(f, env, f.tri->flat);
-  }
+  color4 Shade(const Fragment& f, const ShadeEnv& env) const { return Surface(f, env, *f.flat); }
 };
 
 struct GouraudShader {

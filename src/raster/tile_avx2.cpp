@@ -42,7 +42,7 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   q.f.Begin(t, m);
   q.f.FindLevelZero(x0, y0, x1, y1);
   auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
-  q.noSpecular = none(t.v[0]->specular) && none(t.v[1]->specular) && none(t.v[2]->specular);
+  q.noSpecular = none(t.V(0).specular) && none(t.V(1).specular) && none(t.V(2).specular);
   q.level0[0] = q.level0[1] = nullptr;
   if (m.texture == nullptr && m.lightmap == nullptr) return;
   for (int set = 0; set < 2; ++set) {
@@ -51,7 +51,7 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
       q.level0[set] = &tex->levels[0];
   }
   for (int k = 0; k < 3; ++k) {
-    const Varying& v = *t.v[k];
+    const Varying& v = t.V(k);
     q.uv[0][0][k] = _mm256_set1_ps(v.uv0.u);
     q.uv[0][1][k] = _mm256_set1_ps(v.uv0.v);
     q.uv[1][0][k] = _mm256_set1_ps(v.uv1.u);
@@ -406,7 +406,7 @@ GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const Color8& diffuse,
 
 template <bool kTextured>
 GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
-  const LitColor& lit = q.f.tri->flat;
+  const LitColor& lit = *q.f.flat;
   const Color8 d{_mm256_set1_ps(lit.diffuse.r), _mm256_set1_ps(lit.diffuse.g),
                  _mm256_set1_ps(lit.diffuse.b), _mm256_set1_ps(lit.diffuse.a)};
   const __m256 s[3] = {_mm256_set1_ps(lit.specular.r), _mm256_set1_ps(lit.specular.g),
@@ -416,7 +416,7 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
 
 template <bool kTextured>
 GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
-  const Varying &a = *q.f.tri->v[0], &b = *q.f.tri->v[1], &c = *q.f.tri->v[2];
+  const Varying &a = q.f.tri->V(0), &b = q.f.tri->V(1), &c = q.f.tri->V(2);
   const Color8 d{
       Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
       Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
@@ -649,7 +649,7 @@ namespace {
 template <Shader8 kShader, SurfaceKind kKind>
 GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
                              int gx1, int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                             uint32_t* color, const RowSpans* spans) {
+                             uint32_t* color, const RowSpans* spans, const LitColor* flat) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   Fragment8 q;
   bool begun = false;
@@ -664,8 +664,9 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
       const int active = Mask(hit);
       if (active == 0) continue;
       if (!begun) {  // bounds over the triangle's part of the tile
-        Begin8(q, t, m, float(std::max(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
+        Begin8(q, t, m, float(std::max<int>(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
                float(tileX0 + gx1) + 0.5f, float(y1) + 0.5f);
+        q.f.flat = flat;
         begun = true;
       }
       At(q, tileX0 + gx, y);
@@ -691,21 +692,21 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
 GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
                                      const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
                                      int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                                     uint32_t* color, const RowSpans* spans) {
+                                     uint32_t* color, const RowSpans* spans, const LitColor* flat) {
   if (m.lightmap != nullptr && env.textures)
     return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
-                                                           tileY0, ids, color, spans);
+                                                           tileY0, ids, color, spans, flat);
   const bool textured = m.texture != nullptr && env.textures;
   if (shader == Shader8::Flat) {
     return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
-                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans)
+                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat)
                     : ShadeRows<Shader8::Flat, SurfaceKind::Plain>(
-                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans);
+                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat);
   }
   return textured ? ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(
-                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans)
+                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat)
                   : ShadeRows<Shader8::Gouraud, SurfaceKind::Plain>(
-                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans);
+                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat);
 }
 
 }  // namespace gimbal::detail

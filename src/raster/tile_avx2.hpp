@@ -46,6 +46,7 @@ enum class Shader8 { Flat, Gouraud };
 // triangle's), only those of each row's span, from a multiple of 8.
 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
-                         int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans);
+                         int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans,
+                         const LitColor* flat);
 
 }  // namespace gimbal::detail
