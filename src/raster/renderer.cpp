@@ -32,15 +32,15 @@ using detail::kTileSize;
 constexpr uint32_t kVertexChunk = 8192;                  // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;                // input triangles per setup task
 constexpr uint32_t kChunkVertices = 3 * kTriangleChunk;  // at most, per chunk
-constexpr uint16_t kNoSlot = 0xFFFF;
+constexpr uint16_t kNoSlot = 0xFFFF;                     // Chunk::slots: an index out of range
 constexpr size_t kTileSpans = 256;  // large triangles per tile whose row spans the shade pass gets
-                                    // // Chunk::slots: an index out of range
 static_assert(kChunkVertices < kNoSlot);
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
 constexpr size_t kPrefetch = 6;                   // triangles ahead in a tile's bin
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
+static_assert(kMaxSide - 1 <= std::numeric_limits<int16_t>::max());  // TriSetup's box
 // Screen coordinates stay within +-kGuardPixels: the edge functions' products then fit int64
 // with room to spare (2^23 * 2^23 * 2).
 constexpr float kGuardPixels = 16384.0f;
