@@ -42,13 +42,17 @@ int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
     }
     args.push_back(argv[i]);
   }
-  static char reps[] = "--benchmark_repetitions=5";
+  // The machine's speed drifts over tens of seconds: the repetitions of all benchmarks run in a
+  // random interleaved order, so that both sides of a ratio sample the same spells.
+  static char reps[] = "--benchmark_repetitions=9";
+  static char interleave[] = "--benchmark_enable_random_interleaving=true";
   static char aggregates[] = "--benchmark_report_aggregates_only=true";
   static char smokeTime[] = "--benchmark_min_time=0.001";
   if (gSmoke) {
     args.push_back(smokeTime);
   } else {
     args.insert(args.begin() + 1, aggregates);
+    args.insert(args.begin() + 1, interleave);
     args.insert(args.begin() + 1, reps);
   }
   if (!validate()) {
