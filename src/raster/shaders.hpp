@@ -40,6 +40,9 @@ struct Fragment {
   // Per UV set: its texture (set 0: the diffuse one, set 1: the lightmap) is magnified at every
   // pixel of the triangle, so every lookup uses level 0 (FindLevelZero; false until then).
   bool levelZero[2];
+  // Per UV set, with levelZero: under 1/8 of a texel per pixel everywhere (FindLevelZero's
+  // bound), so that eight neighbouring pixels mostly share one texel cell.
+  bool fine[2];
 
   // The per-triangle constants, when the tile loop moves to another triangle.
   void Begin(const TriSetup& t, const FrameMaterial& m) {
@@ -54,6 +57,7 @@ struct Fragment {
     dWdx = dLdx[0] * t.invW[0] + dLdx[1] * t.invW[1] + dLdx[2] * t.invW[2];
     dWdy = dLdy[0] * t.invW[0] + dLdy[1] * t.invW[1] + dLdy[2] * t.invW[2];
     levelZero[0] = levelZero[1] = false;
+    fine[0] = fine[1] = false;
     if (m.texture == nullptr && m.lightmap == nullptr) return;
     for (int set = 0; set < 2; ++set) {
       float* g = uvGrad[set];
@@ -106,6 +110,7 @@ struct Fragment {
       const float uy = bound(g[1], maxU, dWdy) * w0, vy = bound(g[3], maxV, dWdy) * h0;
       const float rho2 = std::max(ux * ux + vx * vx, uy * uy + vy * vy);
       levelZero[set] = tex->levels.size() == 1 || rho2 * 1.02f <= 2.0f;
+      fine[set] = rho2 * 1.02f <= 1.0f / 64.0f;
     }
   }
   // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).

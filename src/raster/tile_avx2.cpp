@@ -314,14 +314,38 @@ GIMBAL_AVX2 __attribute__((noinline)) __m256i SampleLanes8(const Texture& tex, _
                        _mm256_load_si256(reinterpret_cast<const __m256i*>(q.ay)));
 }
 
-// SampleTexel4 for eight lanes all in level l0 of `tex`, whose addressing needs no division.
+// When all eight lanes lie in one texel cell (x0, y0): its four texels for all of them. Every
+// lane's WrapCoord is then the same.
+GIMBAL_AVX2 inline bool OneCell(const Texture& tex, const Texture::Level& l, __m256i x0, __m256i y0,
+                                __m256i& t00, __m256i& t10, __m256i& t01, __m256i& t11) {
+  const int x = _mm256_cvtsi256_si32(x0), y = _mm256_cvtsi256_si32(y0);
+  const __m256i same = _mm256_and_si256(_mm256_cmpeq_epi32(x0, _mm256_set1_epi32(x)),
+                                        _mm256_cmpeq_epi32(y0, _mm256_set1_epi32(y)));
+  if (Mask(same) != 0xFF) return false;
+  const size_t xa = size_t(WrapCoord(x, l.width, tex.wrapU)),
+               xb = size_t(WrapCoord(x + 1, l.width, tex.wrapU));
+  const uint32_t* ra =
+      l.texels.data() + size_t(WrapCoord(y, l.height, tex.wrapV)) * size_t(l.width);
+  const uint32_t* rb =
+      l.texels.data() + size_t(WrapCoord(y + 1, l.height, tex.wrapV)) * size_t(l.width);
+  t00 = _mm256_set1_epi32(static_cast<int>(ra[xa]));
+  t10 = _mm256_set1_epi32(static_cast<int>(ra[xb]));
+  t01 = _mm256_set1_epi32(static_cast<int>(rb[xa]));
+  t11 = _mm256_set1_epi32(static_cast<int>(rb[xb]));
+  return true;
+}
+
+// SampleTexel4 for eight lanes all in level l0 of `tex`, whose addressing needs no division;
+// `fine`: the lanes likely share one texel cell.
 GIMBAL_AVX2 inline __m256i SampleLevel8(const Texture& tex, const Texture::Level& l0, __m256 u,
-                                        __m256 v) {
+                                        __m256 v, bool fine) {
   const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
   const __m256i mask8 = _mm256_set1_epi32(0xFF);
   const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
   const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
   __m256i t00, t10, t01, t11;
+  if (fine && OneCell(tex, l0, x0, y0, t00, t10, t01, t11))
+    return BilerpTexels8(t00, t10, t01, t11, ax, ay);
   if (!RowWindow(tex, l0, x0, y0, t00, t10, t01, t11))
     return GatherTexels8(tex, l0, x0, y0, ax, ay);
   return BilerpTexels8(t00, t10, t01, t11, ax, ay);
@@ -336,7 +360,7 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
   if ((same & active) != active || !LaneAddressable(tex, l0))
     return SampleLanes8(tex, u, v, level, active);
-  return SampleLevel8(tex, l0, u, v);  // one level for all lanes
+  return SampleLevel8(tex, l0, u, v, false);  // one level for all lanes
 }
 
 GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
@@ -347,7 +371,7 @@ GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) 
 GIMBAL_AVX2 inline __m256i SampleBytes8(const Fragment8& q, const Texture& tex, int set,
                                         int active) {
   const __m256 u = Mix(q, q.uv[set][0]), v = Mix(q, q.uv[set][1]);
-  if (q.level0[set] != nullptr) return SampleLevel8(tex, *q.level0[set], u, v);
+  if (q.level0[set] != nullptr) return SampleLevel8(tex, *q.level0[set], u, v, q.f.fine[set]);
   __m256i level = _mm256_setzero_si256();
   if (!q.f.levelZero[set]) {
     const float* g = q.f.uvGrad[set];

@@ -634,18 +634,11 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       for (uv2& uv : m.uv1) uv = {uv.u * 1.7f - 0.3f, uv.v * 1.3f - 0.2f};  // beyond the edges
       for (uv2& uv : m.uv0) uv = {uv.u * 9.0f, uv.v * 7.0f};  // repeated: minified far away
     }
-    for (int pass = 0; pass < 7; ++pass) {
-      // Every shading model with textures, then flat and Gouraud without (Gouraud's specular
-      // folded into the diffuse colour per vertex, most triangles then with none to
-      // interpolate).
-      const Shading sh = pass < 5    ? std::array{Shading::Flat, Shading::Gouraud, Shading::Phong,
-                                               Shading::Depth, Shading::Normals}[size_t(pass)]
-                         : pass == 5 ? Shading::Flat
-                                     : Shading::Gouraud;
+    auto compare = [&](Shading sh, bool textures) {
       RenderOptions o = Options(sh, 2);
       o.width = 301;
       o.height = 163;
-      o.textures = pass < 5;
+      o.textures = textures;
       const View v = MakeView(s.cameras.front(), o.width, o.height);
       Image scalar;
       ImageF depthScalar;
@@ -661,7 +654,20 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
             << name << ", shading " << int(sh) << ", " << ToString(level);
         ASSERT_EQ(depthSimd.data, depthScalar.data);
       }
-    }
+    };
+    // Every shading model with textures, then flat and Gouraud without (Gouraud's specular
+    // folded into the diffuse colour per vertex, most triangles then with none to interpolate).
+    for (Shading sh :
+         {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Depth, Shading::Normals})
+      compare(sh, true);
+    compare(Shading::Flat, false);
+    compare(Shading::Gouraud, false);
+    // Lightmaps magnified tens of times, as a level's are: groups of pixels inside one texel
+    // cell, and across cell edges and the clamped border.
+    for (Mesh& m : s.meshes)
+      for (uv2& uv : m.uv1) uv = {uv.u * 0.05f - 0.01f, uv.v * 0.04f + 0.005f};
+    compare(Shading::Gouraud, true);
+    compare(Shading::Flat, true);
   }
 }
 
