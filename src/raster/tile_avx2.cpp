@@ -96,19 +96,22 @@ struct Color8 {
   __m256 r, g, b, a;
 };
 
-GIMBAL_AVX2 inline __m256 Saturate8(__m256 v) {
-  return _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
-}
-
+// The scalar ToByte (round(saturate(v) * 255)) of each lane, left in 32 bits with no lower
+// clamp: the packs below saturate what is negative to 0, and min(1, v) keeps a NaN, whose
+// conversion is negative too (saturate(NaN) is 0).
 GIMBAL_AVX2 inline __m256i Byte8(__m256 v) {
   return _mm256_cvttps_epi32(
-      _mm256_add_ps(_mm256_mul_ps(Saturate8(v), _mm256_set1_ps(255.0f)), _mm256_set1_ps(0.5f)));
+      _mm256_add_ps(_mm256_mul_ps(_mm256_min_ps(_mm256_set1_ps(1.0f), v), _mm256_set1_ps(255.0f)),
+                    _mm256_set1_ps(0.5f)));
 }
 
 GIMBAL_AVX2 inline __m256i PackPixels8(const Color8& c) {
-  return _mm256_or_si256(
-      _mm256_or_si256(Byte8(c.r), _mm256_slli_epi32(Byte8(c.g), 8)),
-      _mm256_or_si256(_mm256_slli_epi32(Byte8(c.b), 16), _mm256_slli_epi32(Byte8(c.a), 24)));
+  // Per 128-bit half: r0..r3 g0..g3 b0..b3 a0..a3 as bytes, then pixel by pixel.
+  const __m256i bytes = _mm256_packus_epi16(_mm256_packus_epi32(Byte8(c.r), Byte8(c.g)),
+                                            _mm256_packus_epi32(Byte8(c.b), Byte8(c.a)));
+  const __m256i order = _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,  //
+                                         0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+  return _mm256_shuffle_epi8(bytes, order);
 }
 
 GIMBAL_AVX2 inline __m256 Channel8(__m256i t, int shift) {

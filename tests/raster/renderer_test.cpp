@@ -668,6 +668,15 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       for (uv2& uv : m.uv1) uv = {uv.u * 0.05f - 0.01f, uv.v * 0.04f + 0.005f};
     compare(Shading::Gouraud, true);
     compare(Shading::Flat, true);
+    // A light of negative colour (Direct3D allows it): sums below 0 clamp to 0 in every path.
+    Light dark;
+    dark.type = LightType::Directional;
+    dark.direction = point3(0.2f, -1.0f, 0.3f);
+    dark.diffuse = color4(-3.0f, 0.5f, -0.2f, 1.0f);
+    dark.specular = color4(-1.0f, -1.0f, 2.0f, 1.0f);
+    s.lights.push_back(dark);
+    compare(Shading::Gouraud, false);
+    compare(Shading::Flat, true);
   }
 }
 
