@@ -371,8 +371,9 @@ GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) 
 }
 
 // Fragment::SampleBytes across the lanes.
-GIMBAL_AVX2 inline __m256i SampleBytes8(const Fragment8& q, const Texture& tex, int set,
-                                        int active) {
+GIMBAL_AVX2 __attribute__((always_inline)) inline __m256i SampleBytes8(const Fragment8& q,
+                                                                       const Texture& tex, int set,
+                                                                       int active) {
   const __m256 u = Mix(q, q.uv[set][0]), v = Mix(q, q.uv[set][1]);
   if (q.level0[set] != nullptr) return SampleLevel8(tex, *q.level0[set], u, v, q.f.fine[set]);
   __m256i level = _mm256_setzero_si256();
