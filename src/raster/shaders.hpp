@@ -48,6 +48,9 @@ struct Fragment {
   void Begin(const TriSetup& t, const FrameMaterial& m) {
     tri = &t;
     material = &m;
+    levelZero[0] = levelZero[1] = false;
+    fine[0] = fine[1] = false;
+    if (m.texture == nullptr && m.lightmap == nullptr) return;  // the rest is for textures
     dLdx[1] = t.bA[0];
     dLdx[2] = t.bA[1];
     dLdx[0] = -(t.bA[0] + t.bA[1]);
@@ -56,9 +59,6 @@ struct Fragment {
     dLdy[0] = -(t.bB[0] + t.bB[1]);
     dWdx = dLdx[0] * t.invW[0] + dLdx[1] * t.invW[1] + dLdx[2] * t.invW[2];
     dWdy = dLdy[0] * t.invW[0] + dLdy[1] * t.invW[1] + dLdy[2] * t.invW[2];
-    levelZero[0] = levelZero[1] = false;
-    fine[0] = fine[1] = false;
-    if (m.texture == nullptr && m.lightmap == nullptr) return;
     for (int set = 0; set < 2; ++set) {
       float* g = uvGrad[set];
       g[0] = g[1] = g[2] = g[3] = 0.0f;

@@ -26,7 +26,10 @@ GIMBAL_AVX2 inline int Mask(__m256i m) { return _mm256_movemask_ps(_mm256_castsi
 
 struct Fragment8 {
   Fragment f;
-  bool noSpecular;     // the triangle's vertices have none (so its interpolation is exactly 0)
+  bool noSpecular;  // the triangle's vertices have none (so its interpolation is exactly 0)
+  // Its vertices' diffuse alpha is 1: the interpolated alpha is then within a few ulps of 1,
+  // which gives byte 255 (and byte k times a texel's k / 255) exactly as 1 does.
+  bool opaque;
   __m256 uv[2][2][3];  // textured: the vertices' u and v of both sets, across the lanes
   // Per set: level 0 of its texture when every pixel samples it (Fragment::levelZero) and its
   // addressing needs no division (LaneAddressable), so that no group checks either again.
@@ -43,6 +46,7 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   q.f.FindLevelZero(x0, y0, x1, y1);
   auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
   q.noSpecular = none(t.V(0).specular) && none(t.V(1).specular) && none(t.V(2).specular);
+  q.opaque = t.V(0).diffuse.a == 1.0f && t.V(1).diffuse.a == 1.0f && t.V(2).diffuse.a == 1.0f;
   q.level0[0] = q.level0[1] = nullptr;
   if (m.texture == nullptr && m.lightmap == nullptr) return;
   for (int set = 0; set < 2; ++set) {
@@ -445,9 +449,10 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
 template <bool kTextured>
 GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
   const Varying &a = q.f.tri->V(0), &b = q.f.tri->V(1), &c = q.f.tri->V(2);
-  const Color8 d{
-      Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r), Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
-      Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b), Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
+  const Color8 d{Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r),
+                 Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
+                 Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b),
+                 q.opaque ? _mm256_set1_ps(1.0f) : Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
   if (q.noSpecular) {
     const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
     return Surface8<kTextured>(q, d, zero, active);  // x + 0 = x: the same bytes

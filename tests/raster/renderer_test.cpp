@@ -627,7 +627,8 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
     for (size_t i = 0; i < s.materials.size(); ++i) {
       s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 2;
       if (i % 2 == 1) s.materials[i].lightmap = static_cast<int>(s.textures.size()) - 1;
-      s.materials[i].alphaTest = i % 3 == 0;  // cut-outs, lit and lightmapped
+      s.materials[i].alphaTest = i % 3 == 0;            // cut-outs, lit and lightmapped
+      if (i % 4 == 2) s.materials[i].diffuse.a = 0.5f;  // translucent vertices (alpha < 1)
     }
     for (Mesh& m : s.meshes) {
       m.uv1 = m.uv0;
