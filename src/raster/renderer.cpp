@@ -37,7 +37,7 @@ constexpr size_t kTileSpans = 256;  // large triangles per tile whose row spans 
 static_assert(kChunkVertices < kNoSlot);
 constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
-constexpr size_t kPrefetch = 6;                   // triangles ahead in a tile's bin
+constexpr size_t kPrefetch = 4;                   // triangles ahead in a tile's bin
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
 static_assert(kMaxSide - 1 <= std::numeric_limits<int16_t>::max());  // TriSetup's box
@@ -849,9 +849,9 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       // the caches by now): fetch a few ahead, both cache lines of each.
       if (i + kPrefetch < bin.size()) {
         const char* ahead = reinterpret_cast<const char*>(&chunk.tris[bin[i + kPrefetch]]);
+        static_assert(sizeof(TriSetup) == 128 && alignof(TriSetup) == 64);
         __builtin_prefetch(ahead);
         __builtin_prefetch(ahead + 64);
-        __builtin_prefetch(ahead + 128);
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
