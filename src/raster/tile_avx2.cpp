@@ -34,6 +34,7 @@ struct Fragment8 {
   // Per set: level 0 of its texture when every pixel samples it (Fragment::levelZero) and its
   // addressing needs no division (LaneAddressable), so that no group checks either again.
   const Texture::Level* level0[2];
+  __m256 size0[2][2];  // and that level's width and height as floats
   __m256 b0, b1, b2, invW;
 };
 
@@ -51,8 +52,11 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   if (m.texture == nullptr && m.lightmap == nullptr) return;
   for (int set = 0; set < 2; ++set) {
     const Texture* tex = set == 0 ? m.texture : m.lightmap;
-    if (tex != nullptr && q.f.levelZero[set] && LaneAddressable(*tex, tex->levels[0]))
+    if (tex != nullptr && q.f.levelZero[set] && LaneAddressable(*tex, tex->levels[0])) {
       q.level0[set] = &tex->levels[0];
+      q.size0[set][0] = _mm256_set1_ps(float(tex->levels[0].width));
+      q.size0[set][1] = _mm256_set1_ps(float(tex->levels[0].height));
+    }
   }
   for (int k = 0; k < 3; ++k) {
     const Varying& v = t.V(k);
@@ -182,8 +186,9 @@ GIMBAL_AVX2 inline __m256i MipLevel8(__m256 rho2, int levels) {
 }
 
 // Texel coordinates with 8 fractional bits (FetchQuad's).
-GIMBAL_AVX2 inline __m256i TexelCoord8(__m256 c, int n) {
-  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(c, _mm256_set1_ps(float(n))), _mm256_set1_ps(0.5f));
+// `n`: the level's width or height as a float, across the lanes.
+GIMBAL_AVX2 inline __m256i TexelCoord8(__m256 c, __m256 n) {
+  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(c, n), _mm256_set1_ps(0.5f));
   const __m256 limited =
       _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-kTexelLimit)), _mm256_set1_ps(kTexelLimit));
   return Floor8(_mm256_mul_ps(limited, _mm256_set1_ps(256.0f)));
@@ -345,8 +350,8 @@ GIMBAL_AVX2 inline bool OneCell(const Texture& tex, const Texture::Level& l, __m
 // SampleTexel4 for eight lanes all in level l0 of `tex`, whose addressing needs no division;
 // `fine`: the lanes likely share one texel cell.
 GIMBAL_AVX2 inline __m256i SampleLevel8(const Texture& tex, const Texture::Level& l0, __m256 u,
-                                        __m256 v, bool fine) {
-  const __m256i fx = TexelCoord8(u, l0.width), fy = TexelCoord8(v, l0.height);
+                                        __m256 v, bool fine, __m256 width, __m256 height) {
+  const __m256i fx = TexelCoord8(u, width), fy = TexelCoord8(v, height);
   const __m256i mask8 = _mm256_set1_epi32(0xFF);
   const __m256i x0 = _mm256_srai_epi32(fx, 8), y0 = _mm256_srai_epi32(fy, 8);
   const __m256i ax = _mm256_and_si256(fx, mask8), ay = _mm256_and_si256(fy, mask8);
@@ -367,7 +372,8 @@ GIMBAL_AVX2 inline __m256i SampleTexel8(const Texture& tex, __m256 u, __m256 v, 
   const Texture::Level& l0 = tex.levels[size_t(_mm256_cvtsi256_si32(firstLevel))];
   if ((same & active) != active || !LaneAddressable(tex, l0))
     return SampleLanes8(tex, u, v, level, active);
-  return SampleLevel8(tex, l0, u, v, false);  // one level for all lanes
+  return SampleLevel8(tex, l0, u, v, false, _mm256_set1_ps(float(l0.width)),
+                      _mm256_set1_ps(float(l0.height)));  // one level for all lanes
 }
 
 GIMBAL_AVX2 inline __m256 Derivative(float g, __m256 c, __m256 wd, __m256 invW) {
@@ -379,7 +385,8 @@ GIMBAL_AVX2 __attribute__((always_inline)) inline __m256i SampleBytes8(const Fra
                                                                        const Texture& tex, int set,
                                                                        int active) {
   const __m256 u = Mix(q, q.uv[set][0]), v = Mix(q, q.uv[set][1]);
-  if (q.level0[set] != nullptr) return SampleLevel8(tex, *q.level0[set], u, v, q.f.fine[set]);
+  if (q.level0[set] != nullptr)
+    return SampleLevel8(tex, *q.level0[set], u, v, q.f.fine[set], q.size0[set][0], q.size0[set][1]);
   __m256i level = _mm256_setzero_si256();
   if (!q.f.levelZero[set]) {
     const float* g = q.f.uvGrad[set];
