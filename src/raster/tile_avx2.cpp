@@ -477,52 +477,18 @@ enum class SurfaceKind { Baked, Textured, Plain };
 // ----------------------------------------------------------------------------------------------
 // Rasterization (RasterSmallSse2 / RasterLargeSse2 / DepthTest4, eight lanes)
 
-// With a cut-out material, the lanes that pass the depth test also sample its texture's alpha.
-struct DepthTest8 {
-  __m256 zA, refX;
-  __m256i id8, tileX0;
-  const Texture* cut;
+// A cut-out material's texture, whose alpha the lanes that pass the depth test also sample.
+struct CutOut8 {
+  const Texture* texture;
   Fragment8 f;
 };
 
-GIMBAL_AVX2 inline void MakeDepthTest(DepthTest8& k, const TriSetup& t, uint32_t id, int tileX,
-                                      const FrameMaterial* cut) {
-  k.zA = _mm256_set1_ps(t.zA);
-  k.refX = _mm256_set1_ps(t.refX);
-  k.id8 = _mm256_set1_epi32(static_cast<int>(id));
-  k.tileX0 = _mm256_set1_epi32(tileX);
-  k.cut = cut != nullptr ? cut->texture : nullptr;
-  if (k.cut != nullptr)
+GIMBAL_AVX2 inline void MakeCutOut(CutOut8& k, const TriSetup& t, const FrameMaterial* cut) {
+  k.texture = cut != nullptr ? cut->texture : nullptr;
+  if (k.texture != nullptr)
     Begin8(k.f, t, *cut, float(t.minX) + 0.5f, float(t.minY) + 0.5f, float(t.maxX) + 0.5f,
            float(t.maxY) + 0.5f);
 }
-
-GIMBAL_AVX2 inline void DepthGroup(DepthTest8& k, __m256i gxs, __m256i inside, __m256 zRow, int x,
-                                   int y, float* d, uint32_t* i) {
-  const __m256 px =
-      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(gxs, k.tileX0)), _mm256_set1_ps(0.5f));
-  const __m256 z = _mm256_min_ps(
-      _mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(k.zA, _mm256_sub_ps(px, k.refX))),
-                    _mm256_setzero_ps()),
-      _mm256_set1_ps(1.0f));
-  const __m256 old = _mm256_loadu_ps(d);
-  __m256i pass = _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
-  if (k.cut != nullptr) {  // (otherwise no branch: an empty mask stores what was there)
-    if (Mask(pass) == 0) return;
-    At(k.f, x, y);
-    const __m256 alpha = UnpackTexels8(SampleBytes8(k.f, *k.cut, 0, Mask(pass))).a;
-    pass = _mm256_and_si256(
-        pass, _mm256_castps_si256(_mm256_cmp_ps(alpha, _mm256_set1_ps(0.5f), _CMP_GE_OQ)));
-    if (Mask(pass) == 0) return;
-  }
-  _mm256_storeu_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
-  auto* ip = reinterpret_cast<__m256i*>(i);
-  _mm256_storeu_si256(ip, _mm256_blendv_epi8(_mm256_loadu_si256(ip), k.id8, pass));
-}
-
-}  // namespace
-
-namespace {
 
 // Edge k of a small triangle at the eight pixels from (sx, sy) (fixed-point sample positions)
 // on: every value inside the box (and up to 7 pixels beyond it) fits in int32
@@ -533,32 +499,38 @@ GIMBAL_AVX2 inline __m256i EdgeStart(const TriSetup& t, int k, int64_t sx, int64
       _mm256_mullo_epi32(Lanes8(), _mm256_set1_epi32(t.a[k] * kSubPixel)));
 }
 
-// The depth test of one group without a cut-out, DepthGroup's operations with its constants in
-// registers and the pixel centres `px` stepped (exactly: they are small integers + 1/2).
-GIMBAL_AVX2 inline void PlainDepthGroup(__m256i inside, __m256 zRow, __m256 zA, __m256 refX,
-                                        __m256 px, __m256i id8, float* d, uint32_t* i) {
+// The depth test of one group (DepthTest4's operations) at the pixel centres `px` of a row whose
+// depth at refX is zRow: the covered lanes (`inside`) whose depth is <= the buffer's take it and
+// the triangle's id; with a cut-out, only where its texture's alpha is >= 1/2 as well (x, y:
+// the group's first pixel). No branch without one: an empty mask stores what was there.
+template <bool kCut>
+GIMBAL_AVX2 inline void DepthGroup(CutOut8& k, __m256i inside, __m256 zRow, __m256 zA, __m256 refX,
+                                   __m256 px, __m256i id8, int x, int y, float* d, uint32_t* i) {
   const __m256 z =
       _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(zA, _mm256_sub_ps(px, refX))),
                                   _mm256_setzero_ps()),
                     _mm256_set1_ps(1.0f));
   const __m256 old = _mm256_loadu_ps(d);
-  const __m256i pass =
-      _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
+  __m256i pass = _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
+  if constexpr (kCut) {
+    if (Mask(pass) == 0) return;
+    At(k.f, x, y);
+    const __m256 alpha = UnpackTexels8(SampleBytes8(k.f, *k.texture, 0, Mask(pass))).a;
+    pass = _mm256_and_si256(
+        pass, _mm256_castps_si256(_mm256_cmp_ps(alpha, _mm256_set1_ps(0.5f), _CMP_GE_OQ)));
+    if (Mask(pass) == 0) return;
+  }
   _mm256_storeu_ps(d, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
   auto* ip = reinterpret_cast<__m256i*>(i);
   _mm256_storeu_si256(ip, _mm256_blendv_epi8(_mm256_loadu_si256(ip), id8, pass));
 }
 
-}  // namespace
-
-namespace {
-
-// RasterSmallAvx2's loop, with or without a cut-out (`test` set up): apart, the plain one
+// RasterSmallAvx2's loop, with or without a cut-out (`cut` set up): apart, the plain one
 // keeps everything in registers.
 template <bool kCut>
 GIMBAL_AVX2 void RasterSmallRows(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
-                                 DepthTest8& test) {
+                                 CutOut8& cut) {
   // Groups from the box's left edge (not a multiple of 8: a box up to 8 wide is one group per
   // row), kept inside the tile's row.
   const int gx0 = GroupStart(x0 - tileX0, x1 - tileX0), gx1 = x1 - tileX0;
@@ -595,13 +567,8 @@ GIMBAL_AVX2 void RasterSmallRows(const TriSetup& t, uint32_t id, int x0, int x1,
           _mm256_and_si256(_mm256_cmpgt_epi32(gxs, lo), _mm256_cmpgt_epi32(hi, gxs));
       const __m256i inside = _mm256_andnot_si256(
           _mm256_srai_epi32(_mm256_or_si256(_mm256_or_si256(e0, e1), e2), 31), inRange);
-      if constexpr (kCut) {
-        DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + at + size_t(gx),
-                   ids + at + size_t(gx));
-      } else {
-        PlainDepthGroup(inside, zRow, zA, refX, px, id8, depth + at + size_t(gx),
-                        ids + at + size_t(gx));
-      }
+      DepthGroup<kCut>(cut, inside, zRow, zA, refX, px, id8, tileX0 + gx, y,
+                       depth + at + size_t(gx), ids + at + size_t(gx));
       e0 = _mm256_add_epi32(e0, s0);
       e1 = _mm256_add_epi32(e1, s1);
       e2 = _mm256_add_epi32(e2, s2);
@@ -616,22 +583,22 @@ GIMBAL_AVX2 void RasterSmallRows(const TriSetup& t, uint32_t id, int x0, int x1,
 GIMBAL_AVX2 void RasterSmallAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
                                  const FrameMaterial* cut) {
-  DepthTest8 test;
-  MakeDepthTest(test, t, id, tileX0, cut);
-  if (test.cut != nullptr) {
-    RasterSmallRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+  CutOut8 cutOut;
+  MakeCutOut(cutOut, t, cut);
+  if (cutOut.texture != nullptr) {
+    RasterSmallRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, cutOut);
   } else {
-    RasterSmallRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test);
+    RasterSmallRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, cutOut);
   }
 }
 
 namespace {
 
-// RasterLargeAvx2's loop, with or without a cut-out (`test` set up).
+// RasterLargeAvx2's loop, with or without a cut-out (`cut` set up).
 template <bool kCut>
 GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
-                                 int tileX0, int tileY0, float* depth, uint32_t* ids,
-                                 DepthTest8& test, RowSpans& spans) {
+                                 int tileX0, int tileY0, float* depth, uint32_t* ids, CutOut8& cut,
+                                 RowSpans& spans) {
   const __m256 zA = _mm256_set1_ps(t.zA), refX = _mm256_set1_ps(t.refX);
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   const __m256 lanePx =
@@ -656,15 +623,10 @@ GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1,
       const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
       const __m256i inside =
           _mm256_and_si256(_mm256_cmpgt_epi32(gxs, loV), _mm256_cmpgt_epi32(hiV, gxs));
-      if constexpr (kCut) {
-        DepthGroup(test, gxs, inside, zRow, tileX0 + gx, y, depth + row + size_t(gx),
-                   ids + row + size_t(gx));
-      } else {
-        // Pixel centres tileX0 + gx + lane + 1/2: exact either way (small integers + 1/2).
-        const __m256 px = _mm256_add_ps(lanePx, _mm256_set1_ps(float(gx)));
-        PlainDepthGroup(inside, zRow, zA, refX, px, id8, depth + row + size_t(gx),
-                        ids + row + size_t(gx));
-      }
+      // Pixel centres tileX0 + gx + lane + 1/2: exact (small integers + 1/2).
+      const __m256 px = _mm256_add_ps(lanePx, _mm256_set1_ps(float(gx)));
+      DepthGroup<kCut>(cut, inside, zRow, zA, refX, px, id8, tileX0 + gx, y,
+                       depth + row + size_t(gx), ids + row + size_t(gx));
     }
   }
 }
@@ -674,12 +636,12 @@ GIMBAL_AVX2 void RasterLargeRows(const TriSetup& t, uint32_t id, int x0, int x1,
 GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* ids,
                                  const FrameMaterial* cut, RowSpans& spans) {
-  DepthTest8 test;
-  MakeDepthTest(test, t, id, tileX0, cut);
-  if (test.cut != nullptr) {
-    RasterLargeRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test, spans);
+  CutOut8 cutOut;
+  MakeCutOut(cutOut, t, cut);
+  if (cutOut.texture != nullptr) {
+    RasterLargeRows<true>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, cutOut, spans);
   } else {
-    RasterLargeRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, test, spans);
+    RasterLargeRows<false>(t, id, x0, x1, y0, y1, tileX0, tileY0, depth, ids, cutOut, spans);
   }
 }
 
