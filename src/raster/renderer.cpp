@@ -945,6 +945,7 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
         const Chunk& chunk = chunks[id >> 16];
         const TriSetup& t = chunk.tris[id & 0xFFFFu];
         f.Begin(t, materials[size_t(t.material)]);
+        if constexpr (std::is_same_v<Shader, detail::GouraudShader>) f.BeginGouraud();
         f.flat = options.shading == Shading::Flat ? &chunk.flat[id & 0xFFFFu] : nullptr;
       }
       f.At(x, y);
@@ -1021,6 +1022,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           if (active == 0) continue;
           if (!begun) {
             q.f.Begin(t, materials[size_t(t.material)]);
+            if constexpr (std::is_same_v<Shader, detail::GouraudShader>) q.f.BeginGouraud();
             q.f.flat = flat;
             begun = true;
           }

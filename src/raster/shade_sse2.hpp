@@ -17,21 +17,27 @@ namespace gimbal::detail {
 // Four horizontally adjacent pixels of one triangle: barycentrics across the lanes.
 struct Fragment4 {
   Fragment f;  // the per-triangle constants (Fragment::Begin)
+  __m128 dx;
+  float dy;
   __m128 b0, b1, b2, w, invW;
 
+  // Fragment::PlaneAt across the lanes.
+  __m128 PlaneAt(const float p[3]) const {
+    return _mm_add_ps(_mm_set1_ps(p[0] + p[2] * dy), _mm_mul_ps(_mm_set1_ps(p[1]), dx));
+  }
   void At(int x, int y) {
     const TriSetup& t = *f.tri;
     const __m128 px = _mm_add_ps(_mm_set_ps(float(x + 3), float(x + 2), float(x + 1), float(x)),
                                  _mm_set1_ps(0.5f));
-    const __m128 dx = _mm_sub_ps(px, _mm_set1_ps(t.refX));
-    const float dy = (float(y) + 0.5f) - t.refY;
+    dx = _mm_sub_ps(px, _mm_set1_ps(t.refX));
+    dy = (float(y) + 0.5f) - t.refY;
     const __m128 l1 = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), dx), _mm_set1_ps(t.bB[0] * dy));
     const __m128 l2 = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[1]), dx), _mm_set1_ps(t.bB[1] * dy));
     const __m128 q0 =
         _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(_mm_set1_ps(1.0f), l1), l2), _mm_set1_ps(t.invW[0]));
     const __m128 q1 = _mm_mul_ps(l1, _mm_set1_ps(t.invW[1]));
     const __m128 q2 = _mm_mul_ps(l2, _mm_set1_ps(t.invW[2]));
-    w = _mm_add_ps(_mm_add_ps(q0, q1), q2);
+    w = PlaneAt(f.wPlane);
     invW = _mm_div_ps(_mm_set1_ps(1.0f), w);
     b0 = _mm_mul_ps(q0, invW);
     b1 = _mm_mul_ps(q1, invW);
@@ -44,13 +50,16 @@ struct Fragment4 {
   }
   // The scalar fragment of one lane, for shaders without a Shade4.
   Fragment Lane(int i) const {
-    alignas(16) float c0[4], c1[4], c2[4], ww[4], iw[4];
+    alignas(16) float c0[4], c1[4], c2[4], ww[4], iw[4], d[4];
+    _mm_store_ps(d, dx);
     _mm_store_ps(c0, b0);
     _mm_store_ps(c1, b1);
     _mm_store_ps(c2, b2);
     _mm_store_ps(ww, w);
     _mm_store_ps(iw, invW);
     Fragment g = f;
+    g.dx = d[i];
+    g.dy = dy;
     g.b[0] = c0[i];
     g.b[1] = c1[i];
     g.b[2] = c2[i];
@@ -274,13 +283,13 @@ struct FlatShader4 {
 struct GouraudShader4 {
   __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
                                                        int active) {
-    const Varying &a = q.f.tri->V(0), &b = q.f.tri->V(1), &c = q.f.tri->V(2);
-    const Color4x4 d{
-        q.Mix(a.diffuse.r, b.diffuse.r, c.diffuse.r), q.Mix(a.diffuse.g, b.diffuse.g, c.diffuse.g),
-        q.Mix(a.diffuse.b, b.diffuse.b, c.diffuse.b), q.Mix(a.diffuse.a, b.diffuse.a, c.diffuse.a)};
-    const __m128 s[3] = {q.Mix(a.specular.r, b.specular.r, c.specular.r),
-                         q.Mix(a.specular.g, b.specular.g, c.specular.g),
-                         q.Mix(a.specular.b, b.specular.b, c.specular.b)};
+    auto at = [&](int lane) {
+      const float* g = q.f.gouraud[0] + lane;  // Fragment::GouraudAt
+      const __m128 row = _mm_set1_ps(g[0] + g[16] * q.dy);
+      return _mm_mul_ps(_mm_add_ps(row, _mm_mul_ps(_mm_set1_ps(g[8]), q.dx)), q.invW);
+    };
+    const Color4x4 d{at(0), at(1), at(2), at(3)};
+    const __m128 s[3] = {at(5), at(6), at(7)};
     return Surface4(q, env, d, s, active);
   }
 };

@@ -9,8 +9,11 @@
 // Lightmapped materials (Quake III levels) show texture * lightmap: their light is baked.
 #pragma once
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "frame.hpp"
 #include "gimbal/io/image.hpp"
@@ -31,10 +34,17 @@ struct Fragment {
   const TriSetup* tri;
   const LitColor* flat;  // flat shading: the triangle's colour (set by the caller)
   const FrameMaterial* material;
-  float b[3];              // perspective-correct barycentrics (sum 1)
-  float W;                 // sum of the screen-space barycentrics times 1/w
-  float invW;              // 1 / W: the pixel's w
-  float dWdx, dWdy;        // its screen gradients
+  float dx, dy;      // the pixel centre's offset from vertex 0 (refX, refY)
+  float b[3];        // perspective-correct barycentrics (sum 1, to rounding)
+  float W;           // 1/w, from wPlane
+  float invW;        // 1 / W: the pixel's w
+  float wPlane[3];   // the plane of 1/w over the screen (Plane)
+  float dWdx, dWdy;  // its screen gradients, as the texture footprints use them
+  // Gouraud (BeginGouraud): the planes (Plane's p[0], p[1], p[2] as rows) of diffuse r, g, b, a
+  // in lanes 0 to 3 and specular r, g, b in lanes 5 to 7 (lane 4 repeats alpha).
+  alignas(16) float gouraud[3][8];
+  bool opaque;             // BeginGouraud: every vertex's diffuse alpha is 1
+  bool noSpecular;         // BeginGouraud: no vertex has a specular colour (its planes are 0)
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
   float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
   // Per UV set: its texture (set 0: the diffuse one, set 1: the lightmap) is magnified at every
@@ -44,12 +54,26 @@ struct Fragment {
   // bound), so that eight neighbouring pixels mostly share one texel cell.
   bool fine[2];
 
+  // The plane over the screen of c/w, for a value c0, c1, c2 at the vertices: affine there, as
+  // 1/w is. Relative to vertex 0, and evaluated by PlaneAt in one order everywhere.
+  static void Plane(const TriSetup& t, float c0, float c1, float c2, float p[3]) {
+    const float q0 = c0 * t.invW[0], k1 = c1 * t.invW[1] - q0, k2 = c2 * t.invW[2] - q0;
+    p[0] = q0;
+    p[1] = t.bA[0] * k1 + t.bA[1] * k2;
+    p[2] = t.bB[0] * k1 + t.bB[1] * k2;
+  }
+  // The SIMD forms compute p[0] + p[2] dy once per row, then add p[1] dx across the lanes.
+  static float PlaneAt(const float p[3], float dx, float dy) {
+    return (p[0] + p[2] * dy) + p[1] * dx;
+  }
+
   // The per-triangle constants, when the tile loop moves to another triangle.
   void Begin(const TriSetup& t, const FrameMaterial& m) {
     tri = &t;
     material = &m;
     levelZero[0] = levelZero[1] = false;
     fine[0] = fine[1] = false;
+    Plane(t, 1.0f, 1.0f, 1.0f, wPlane);
     if (m.texture == nullptr && m.lightmap == nullptr) return;  // the rest is for textures
     dLdx[1] = t.bA[0];
     dLdx[2] = t.bA[1];
@@ -113,13 +137,55 @@ struct Fragment {
       fine[set] = rho2 * 1.02f <= 1.0f / 64.0f;
     }
   }
+  // Gouraud's colour planes (after Begin), four channels at a time with Plane's operations.
+  // Interpolated as planes of c/w, a pixel's colour takes one product per channel, where mixing
+  // by the barycentrics took three.
+  void BeginGouraud() {
+    static_assert(sizeof(color4) == 16 && sizeof(color3) == 12 &&
+                  offsetof(Varying, specular) == offsetof(Varying, diffuse) + 16);
+    const TriSetup& t = *tri;
+    const __m128 i0 = _mm_set1_ps(t.invW[0]), i1 = _mm_set1_ps(t.invW[1]),
+                 i2 = _mm_set1_ps(t.invW[2]);
+    int ones = 0xF, zeros = 0xF;
+    for (int half = 0; half < 2; ++half) {
+      // From diffuse.r, then from diffuse.a: (a, specular r, g, b).
+      const size_t at = offsetof(Varying, diffuse) + (half == 0 ? 0 : 12);
+      __m128 c[3];
+      for (int k = 0; k < 3; ++k) {
+        c[k] = _mm_loadu_ps(
+            reinterpret_cast<const float*>(reinterpret_cast<const char*>(&t.V(k)) + at));
+        ones &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_set1_ps(1.0f)));
+        zeros &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_setzero_ps()));
+      }
+      if (half == 0) {
+        opaque = (ones & 8) != 0;
+        zeros = 0xF;
+      } else {
+        noSpecular = (zeros & 0xE) == 0xE;
+      }
+      const __m128 q0 = _mm_mul_ps(c[0], i0);
+      const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c[1], i1), q0);
+      const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c[2], i2), q0);
+      _mm_store_ps(gouraud[0] + 4 * half, q0);
+      _mm_store_ps(gouraud[1] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), k1),
+                                                     _mm_mul_ps(_mm_set1_ps(t.bA[1]), k2)));
+      _mm_store_ps(gouraud[2] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bB[0]), k1),
+                                                     _mm_mul_ps(_mm_set1_ps(t.bB[1]), k2)));
+    }
+  }
+  // Channel `lane` of Gouraud's colour at the pixel (after At).
+  float GouraudAt(int lane) const {
+    return ((gouraud[0][lane] + gouraud[2][lane] * dy) + gouraud[1][lane] * dx) * invW;
+  }
+
   // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).
   void At(int x, int y) {
     const TriSetup& t = *tri;
-    const float dx = (float(x) + 0.5f) - t.refX, dy = (float(y) + 0.5f) - t.refY;
+    dx = (float(x) + 0.5f) - t.refX;
+    dy = (float(y) + 0.5f) - t.refY;
     const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
     const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-    W = q0 + q1 + q2;
+    W = PlaneAt(wPlane, dx, dy);
     invW = 1.0f / W;
     b[0] = q0 * invW;
     b[1] = q1 * invW;
@@ -166,8 +232,8 @@ struct FlatShader {
 struct GouraudShader {
   color4 Shade(const Fragment& f, const ShadeEnv& env) const {
     LitColor lit;
-    lit.diffuse = f.Mix(&Varying::diffuse);
-    lit.specular = f.Mix(&Varying::specular);
+    lit.diffuse = color4(f.GouraudAt(0), f.GouraudAt(1), f.GouraudAt(2), f.GouraudAt(3));
+    lit.specular = color3(f.GouraudAt(5), f.GouraudAt(6), f.GouraudAt(7));
     return Surface(f, env, lit);
   }
 };

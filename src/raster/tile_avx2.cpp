@@ -26,28 +26,22 @@ GIMBAL_AVX2 inline int Mask(__m256i m) { return _mm256_movemask_ps(_mm256_castsi
 
 struct Fragment8 {
   Fragment f;
-  bool noSpecular;  // the triangle's vertices have none (so its interpolation is exactly 0)
-  // Its vertices' diffuse alpha is 1: the interpolated alpha is then within a few ulps of 1,
-  // which gives byte 255 (and byte k times a texel's k / 255) exactly as 1 does.
-  bool opaque;
   __m256 uv[2][2][3];  // textured: the vertices' u and v of both sets, across the lanes
   // Per set: level 0 of its texture when every pixel samples it (Fragment::levelZero) and its
   // addressing needs no division (LaneAddressable), so that no group checks either again.
   const Texture::Level* level0[2];
   __m256 size0[2][2];  // and that level's width and height as floats
+  __m256 dx;           // At: the pixel centres' offsets from vertex 0
+  float dy;
   __m256 b0, b1, b2, invW;
 };
 
 // Fragment::Begin, plus what only the eight-lane shaders use: the magnification bound over the
-// pixel centres in [x0, x1] x [y0, y1], whether the triangle has a specular to interpolate, and
-// its texture coordinates ready for the lanes.
+// pixel centres in [x0, x1] x [y0, y1], and the texture coordinates ready for the lanes.
 GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMaterial& m, float x0,
                                float y0, float x1, float y1) {
   q.f.Begin(t, m);
   q.f.FindLevelZero(x0, y0, x1, y1);
-  auto none = [](const color3& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; };
-  q.noSpecular = none(t.V(0).specular) && none(t.V(1).specular) && none(t.V(2).specular);
-  q.opaque = t.V(0).diffuse.a == 1.0f && t.V(1).diffuse.a == 1.0f && t.V(2).diffuse.a == 1.0f;
   q.level0[0] = q.level0[1] = nullptr;
   if (m.texture == nullptr && m.lightmap == nullptr) return;
   for (int set = 0; set < 2; ++set) {
@@ -67,12 +61,27 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   }
 }
 
-GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
+// Fragment::PlaneAt across the lanes (after AtW or At).
+GIMBAL_AVX2 inline __m256 PlaneAt(const Fragment8& q, const float p[3]) {
+  return _mm256_add_ps(_mm256_set1_ps(p[0] + p[2] * q.dy),
+                       _mm256_mul_ps(_mm256_set1_ps(p[1]), q.dx));
+}
+
+// The pixels' offsets and w only: what Gouraud's planes need.
+GIMBAL_AVX2 inline void AtW(Fragment8& q, int x, int y) {
   const TriSetup& t = *q.f.tri;
   const __m256 px = _mm256_add_ps(
       _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x), Lanes8())), _mm256_set1_ps(0.5f));
-  const __m256 dx = _mm256_sub_ps(px, _mm256_set1_ps(t.refX));
-  const float dy = (float(y) + 0.5f) - t.refY;
+  q.dx = _mm256_sub_ps(px, _mm256_set1_ps(t.refX));
+  q.dy = (float(y) + 0.5f) - t.refY;
+  q.invW = _mm256_div_ps(_mm256_set1_ps(1.0f), PlaneAt(q, q.f.wPlane));
+}
+
+GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
+  const TriSetup& t = *q.f.tri;
+  AtW(q, x, y);
+  const __m256 dx = q.dx;
+  const float dy = q.dy;
   const __m256 l1 =
       _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[0]), dx), _mm256_set1_ps(t.bB[0] * dy));
   const __m256 l2 =
@@ -81,8 +90,6 @@ GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
                                   _mm256_set1_ps(t.invW[0]));
   const __m256 q1 = _mm256_mul_ps(l1, _mm256_set1_ps(t.invW[1]));
   const __m256 q2 = _mm256_mul_ps(l2, _mm256_set1_ps(t.invW[2]));
-  const __m256 w = _mm256_add_ps(_mm256_add_ps(q0, q1), q2);
-  q.invW = _mm256_div_ps(_mm256_set1_ps(1.0f), w);
   q.b0 = _mm256_mul_ps(q0, q.invW);
   q.b1 = _mm256_mul_ps(q1, q.invW);
   q.b2 = _mm256_mul_ps(q2, q.invW);
@@ -453,20 +460,24 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
   return Surface8<kTextured>(q, d, s, active);
 }
 
+// Fragment::GouraudAt across the lanes.
+GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane) {
+  const float* g = q.f.gouraud[0] + lane;
+  const __m256 row = _mm256_set1_ps(g[0] + g[16] * q.dy);
+  return _mm256_mul_ps(_mm256_add_ps(row, _mm256_mul_ps(_mm256_set1_ps(g[8]), q.dx)), q.invW);
+}
+
 template <bool kTextured>
 GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
-  const Varying &a = q.f.tri->V(0), &b = q.f.tri->V(1), &c = q.f.tri->V(2);
-  const Color8 d{Mix(q, a.diffuse.r, b.diffuse.r, c.diffuse.r),
-                 Mix(q, a.diffuse.g, b.diffuse.g, c.diffuse.g),
-                 Mix(q, a.diffuse.b, b.diffuse.b, c.diffuse.b),
-                 q.opaque ? _mm256_set1_ps(1.0f) : Mix(q, a.diffuse.a, b.diffuse.a, c.diffuse.a)};
-  if (q.noSpecular) {
+  // With every vertex's alpha 1, the interpolated alpha is within a few ulps of 1, which gives
+  // byte 255 (and byte k times a texel's k / 255) exactly as 1 does.
+  const Color8 d{GouraudAt8(q, 0), GouraudAt8(q, 1), GouraudAt8(q, 2),
+                 q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3)};
+  if (q.f.noSpecular) {
     const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
     return Surface8<kTextured>(q, d, zero, active);  // x + 0 = x: the same bytes
   }
-  const __m256 s[3] = {Mix(q, a.specular.r, b.specular.r, c.specular.r),
-                       Mix(q, a.specular.g, b.specular.g, c.specular.g),
-                       Mix(q, a.specular.b, b.specular.b, c.specular.b)};
+  const __m256 s[3] = {GouraudAt8(q, 5), GouraudAt8(q, 6), GouraudAt8(q, 7)};
   return Surface8<kTextured>(q, d, s, active);
 }
 
@@ -669,10 +680,17 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
         Begin8(q, t, m, float(std::max<int>(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
                float(tileX0 + gx1) + 0.5f, float(y1) + 0.5f);
         q.f.flat = flat;
+        if constexpr (kShader == Shader8::Gouraud && kKind != SurfaceKind::Baked)
+          q.f.BeginGouraud();
         begun = true;
       }
-      At(q, tileX0 + gx, y);
       constexpr bool kTextured = kKind == SurfaceKind::Textured;
+      // Plain surfaces need no barycentrics: Gouraud's planes only w, flat nothing at all.
+      if constexpr (kKind != SurfaceKind::Plain) {
+        At(q, tileX0 + gx, y);
+      } else if constexpr (kShader == Shader8::Gouraud) {
+        AtW(q, tileX0 + gx, y);
+      }
       __m256i packed;
       if constexpr (kKind == SurfaceKind::Baked) {
         packed = Lightmapped8(q, active);
