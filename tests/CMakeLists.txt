@@ -9,6 +9,8 @@ list(TRANSFORM GIMBAL_TEST_GLOBS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VAR
 file(GLOB GIMBAL_TEST_SOURCES CONFIGURE_DEPENDS ${_globs})
 add_executable(gimbal_tests ${GIMBAL_TEST_SOURCES})
 target_include_directories(gimbal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# A few internal helpers are tested directly (tests/raster/streaming_test.cpp).
+target_include_directories(gimbal_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(gimbal_tests PRIVATE gimbal::gimbal GTest::gtest GTest::gtest_main glm::glm)
 target_link_libraries(gimbal_tests PRIVATE gimbal_osmesa_peer)  # test-only peer renderer
 # GLM in its left-handed, zero-to-one form is the oracle; its SIMD path is not needed here.

@@ -245,6 +245,7 @@ int Run(const Options& o) {
         {"pixels_shaded", stats.pixelsShaded},
         {"last_frame_stage_ms",
          {{"vertex", stats.vertexMs}, {"setup", stats.setupMs}, {"tiles", stats.tileMs}}},
+        {"last_frame_streaming_stores", stats.streamingStores},
         {"width", width},
         {"height", height},
         {"threads", threads},

@@ -14,12 +14,16 @@
 #include "gimbal/math/batch.hpp"
 #include "shade_sse2.hpp"
 #include "shaders.hpp"
+#include "streaming.hpp"
 #include "thread_pool.hpp"
 #include "tile_avx2.hpp"
 
 namespace gimbal {
 
 using detail::FrameMaterial;
+using detail::StoreChooser;
+using detail::StreamCopy;
+using detail::StreamStore;
 using detail::TriSetup;
 using detail::Varying;
 
@@ -153,21 +157,9 @@ Camera FramingCamera(const Scene& scene, float fovX, int width, int height) {
   return c;
 }
 
-// Copies a row of n 32-bit values into the frame with streaming stores where it can (the frame is
-// written once and not read back: a plain store would first read each line in). `from` is
-// 16-byte aligned; the caller fences before the frame is read.
-inline void StreamRow(void* to, const void* from, size_t n) {
-  if (reinterpret_cast<uintptr_t>(to) % 16 != 0 || n % 4 != 0) {
-    std::memcpy(to, from, n * 4);
-    return;
-  }
-  auto* d = static_cast<__m128i*>(to);
-  const auto* f = static_cast<const __m128i*>(from);
-  for (size_t i = 0; i < n / 4; ++i) _mm_stream_si128(d + i, _mm_load_si128(f + i));
-}
-
 struct Renderer::Impl {
-  explicit Impl(int threads) : pool(threads), scratch(static_cast<size_t>(threads)) {
+  explicit Impl(int threads)
+      : pool(threads), chooser(threads > 1), scratch(static_cast<size_t>(threads)) {
     for (WorkerScratch& w : scratch) {
       w.a.resize(kVertexChunk);
       w.b.resize(kVertexChunk);
@@ -265,10 +257,21 @@ struct Renderer::Impl {
                      uint32_t i2) const;
 
   detail::ThreadPool pool;
+  // Whether this frame writes its triangles, and Gouraud's vertices, with streaming stores
+  // (StoreChooser). Those are read by the tiles on every core, and the next frame writes them
+  // again: plain stores must first take each line back from the core that read it. Where the
+  // cores are far apart that is slow (a setup chunk took 1.7 times as long as on one thread, a
+  // lighting vertex task 2 to 3 times), and streaming stores, which skip it, made the bunny 13 %
+  // faster; where they share a cache, the reads from memory that streaming leaves made it 5 %
+  // slower. This machine's virtual cores have been both, minutes apart. Vertices that are only
+  // copied, or that the setup reads back (flat shading's face colour), are never streamed: a
+  // copy does not hide the stores' cost (ctf_inyard's vertex stage took 0.45 ms instead of 0.3).
+  bool streaming = false;
+  StoreChooser chooser;
   std::vector<InstanceWork> instances;
   std::vector<VertexTask> vertexTasks;
   std::vector<Varying> varyings;
-  std::vector<int32_t> vertexMaterial;   // -1: not referenced by any triangle
+  std::vector<int32_t> vertexMaterial;   // mixed instances: -1 where no triangle uses it
   std::vector<FrameMaterial> materials;  // the scene's, then the default one
   std::vector<Chunk> chunks;
   size_t chunkCount = 0;
@@ -378,13 +381,12 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   halfW = 0.5f * float(options.width);
   halfH = 0.5f * float(options.height);
 
-  // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins).
-  if (options.shading == Shading::Gouraud) {
+  // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins), for the
+  // instances of more than one: the others' vertices all have their sole material.
+  const bool mixed = std::any_of(instances.begin(), instances.end(),
+                                 [](const InstanceWork& w) { return w.soleMaterial == kMixed; });
+  if (options.shading == Shading::Gouraud && mixed) {
     vertexMaterial.assign(vertexCount, -1);
-    for (const InstanceWork& w : instances)  // one material: every vertex has it
-      if (w.soleMaterial >= 0)
-        std::fill_n(vertexMaterial.begin() + w.vertexBase, w.mesh->positions.size(),
-                    w.soleMaterial);
     for (size_t c = 0; c < chunkCount; ++c) {
       const Chunk& chunk = chunks[c];
       const InstanceWork& w = instances[chunk.instance];
@@ -438,20 +440,21 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
     const bool hasUv0 = mesh.uv0.size() == mesh.positions.size();
     const bool hasUv1 = mesh.uv1.size() == mesh.positions.size();
     const bool hasColors = mesh.colors.size() == mesh.positions.size();
-    for (size_t i = 0; i < n; ++i) {
-      const size_t src = t.begin + i;
-      Varying& v = varyings[w.vertexBase + src];
+    // In place: a Varying returned and then copied would be read back 16 bytes at a time from
+    // its fields' smaller stores before they retire.
+    auto vertex = [&](Varying& v, size_t i, size_t src) {
       v.position = s.a[i];
       v.normal = hasNormals ? s.b[i] : point3();
       v.uv0 = hasUv0 ? mesh.uv0[src] : uv2{};
       v.uv1 = hasUv1 ? mesh.uv1[src] : uv2{};
       v.diffuse = hasColors ? mesh.colors[src] : color4::White;
       v.specular = color3();
-      if (!gouraud) continue;
-      const int32_t m = vertexMaterial[w.vertexBase + src];
-      if (m < 0) continue;
+      if (!gouraud) return;
+      const int32_t m =
+          w.soleMaterial != kMixed ? w.soleMaterial : vertexMaterial[w.vertexBase + src];
+      if (m < 0) return;
       const FrameMaterial& fm = materials[size_t(m)];
-      if (fm.lightmap != nullptr && options.textures) continue;
+      if (fm.lightmap != nullptr && options.textures) return;
       SurfaceColors colors = fm.colors;
       if (hasColors) colors.diffuse = v.diffuse;  // D3DMCS_COLOR1, Direct3D's default
       const LitColor lit = LightPoint(rig, colors, v.position, v.normal);
@@ -464,6 +467,20 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
                            v.diffuse.b + v.specular.b, v.diffuse.a);
         v.specular = color3();
       }
+    };
+    Varying* out = varyings.data() + w.vertexBase + t.begin;
+    if (streaming && gouraud) {
+      // Staged a block at a time, so that they are not streamed before their stores retire.
+      constexpr size_t kBlock = 64;
+      std::array<Varying, kBlock> block;
+      for (size_t i = 0; i < n; i += kBlock) {
+        const size_t m = std::min(kBlock, n - i);
+        for (size_t k = 0; k < m; ++k) vertex(block[k], i + k, t.begin + i + k);
+        StreamCopy(out + i, block.data(), m * sizeof(Varying));
+      }
+      _mm_sfence();
+    } else {
+      for (size_t i = 0; i < n; ++i) vertex(out[i], i, t.begin + i);
     }
   });
 }
@@ -519,7 +536,8 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
 
   const uint32_t local = chunk.triCount++;
   if (local == chunk.tris.size()) chunk.tris.emplace_back();
-  TriSetup& t = chunk.tris[local];
+  TriSetup staged;  // streaming: built here, then stored whole
+  TriSetup& t = streaming ? staged : chunk.tris[local];
   for (int e = 0; e < 3; ++e) {
     // Edge e runs between the two vertices other than o[e], in positive order.
     const int a = o[(e + 1) % 3], b = o[(e + 2) % 3];
@@ -569,6 +587,7 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
   }
   t.material = material;
   t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
+  if (streaming) StreamStore(&chunk.tris[local], t);
   if (options.shading == Shading::Flat) {
     if (local == chunk.flat.size()) chunk.flat.emplace_back();
     chunk.flat[local] = flat;
@@ -737,6 +756,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     chunk.binned[start[size_t(pair >> 32)]++] = uint32_t(pair);
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
+  if (streaming) _mm_sfence();
   // The chunk's arrays no longer grow: clipped vertices get their pointers.
   for (const Chunk::Fixup& f : chunk.fixups) chunk.tris[f.triangle].v0 = &chunk.clipped[f.vertex];
 }
@@ -1047,9 +1067,9 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   for (int y = tileY0; y < tileY1; ++y) {
     const size_t row = size_t(y - tileY0) * kTileSize;
     const size_t at = size_t(y) * size_t(options.width) + size_t(tileX0);
-    StreamRow(out.pixels.data() + at, s.color.data() + row, size_t(tileX1 - tileX0));
+    StreamCopy(out.pixels.data() + at, s.color.data() + row, size_t(tileX1 - tileX0) * 4);
     if (depth != nullptr)
-      StreamRow(depth->data.data() + at, s.depth.data() + row, size_t(tileX1 - tileX0));
+      StreamCopy(depth->data.data() + at, s.depth.data() + row, size_t(tileX1 - tileX0) * 4);
   }
   _mm_sfence();
   tilePixels[size_t(tile)] = shaded;
@@ -1065,8 +1085,8 @@ bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image
   const auto w = size_t(tileX1 - tileX0);
   for (int y = tileY0; y < tileY1; ++y) {
     const size_t at = size_t(y) * size_t(options.width) + size_t(tileX0);
-    StreamRow(out.pixels.data() + at, clearColor.data(), w);
-    if (depth != nullptr) StreamRow(depth->data.data() + at, clearDepth.data(), w);
+    StreamCopy(out.pixels.data() + at, clearColor.data(), w * 4);
+    if (depth != nullptr) StreamCopy(depth->data.data() + at, clearDepth.data(), w * 4);
   }
   _mm_sfence();
   tilePixels[size_t(tile)] = 0;
@@ -1099,6 +1119,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
       (depth->width != o.width || depth->height != o.height || depth->channels != 1))
     *depth = ImageF(o.width, o.height, 1, 1.0f);
   im.coverage = nullptr;
+  im.streaming = im.chooser.Next();
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   im.Prepare(scene, view, lights, ambient, o);
@@ -1138,6 +1159,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
       break;
   }
   const auto t3 = Clock::now();
+  im.chooser.Record(std::chrono::duration<double, std::milli>(t3 - t0).count());
   if (stats != nullptr) {
     *stats = RenderStats{};
     auto ms = [](auto a, auto b) {
@@ -1146,6 +1168,7 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
     stats->vertexMs = ms(t0, t1);
     stats->setupMs = ms(t1, t2);
     stats->tileMs = ms(t2, t3);
+    stats->streamingStores = im.streaming;
     for (const auto& w : im.instances) stats->trianglesIn += w.mesh->indices.size() / 3;
     for (size_t c = 0; c < im.chunkCount; ++c) {
       stats->trianglesClipped += im.chunks[c].clippedTriangles;

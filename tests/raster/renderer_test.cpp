@@ -592,16 +592,29 @@ TEST(Renderer, SameImageForAnyThreadCount) {
     RenderOptions o = Options(sh, 1);
     o.width = 333;  // not a multiple of the tile size
     o.height = 197;
-    const View v = MakeView(s.cameras.front(), o.width, o.height);
-    Image one, other;
-    Renderer(o).Render(s, v, one);
+    // Two views, so that a frame that failed to write some vertex or triangle would show the
+    // other view's.
+    Camera moved = s.cameras.front();
+    moved.eye = moved.eye + (moved.target - moved.eye) * 0.25f;
+    const View v[2] = {MakeView(s.cameras.front(), o.width, o.height),
+                       MakeView(moved, o.width, o.height)};
+    Image one[2], other;
+    for (int k = 0; k < 2; ++k) Renderer(o).Render(s, v[k], one[k]);
+    ASSERT_NE(one[0].pixels, one[1].pixels);
     for (int threads : {2, 3}) {
       o.threads = threads;
       Renderer r(o);
-      r.Render(s, v, other);
-      ASSERT_EQ(one.pixels, other.pixels) << int(sh) << " with " << threads << " threads";
-      r.Render(s, v, other);  // and the second frame of a renderer equals its first
-      ASSERT_EQ(one.pixels, other.pixels);
+      // Every frame of a renderer is as a new one draws it, with plain stores and with
+      // streaming ones (its first frames try both).
+      bool streamed[2] = {false, false};
+      for (int frame = 0; frame < 6; ++frame) {
+        RenderStats stats;
+        r.Render(s, v[frame % 2], other, nullptr, &stats);
+        ASSERT_EQ(one[frame % 2].pixels, other.pixels)
+            << int(sh) << " with " << threads << " threads, frame " << frame;
+        streamed[stats.streamingStores ? 1 : 0] = true;
+      }
+      EXPECT_TRUE(streamed[0] && streamed[1]);
     }
   }
 }

@@ -77,6 +77,9 @@ struct RenderStats {
   size_t pixelsShaded = 0;      // covered pixels (each shaded once)
   // Wall time of each stage, in milliseconds.
   double vertexMs = 0.0, setupMs = 0.0, tileMs = 0.0;
+  // Whether the frame wrote its vertices and triangles with streaming stores (more than one
+  // thread: the renderer picks plain or streaming stores by timing frames of each).
+  bool streamingStores = false;
 };
 
 class Renderer {
