@@ -658,6 +658,108 @@ GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
 
 namespace {
 
+// A plane's p[0] + p[2] dy (Fragment::PlaneAt's first sum) with dy across the lanes.
+GIMBAL_AVX2 inline __m256 RowPlane(float p0, float p2, __m256 dy) {
+  return _mm256_add_ps(_mm256_set1_ps(p0), _mm256_mul_ps(_mm256_set1_ps(p2), dy));
+}
+
+// Fragment::GouraudAt for the lanes of a 4 x 2 block (their offsets dx and dy across the lanes).
+GIMBAL_AVX2 inline __m256 BlockGouraud(const Fragment8& q, int lane, __m256 dx, __m256 dy,
+                                       __m256 invW) {
+  const __m256 row = RowPlane(q.f.gouraud[0][lane], q.f.gouraud[2][lane], dy);
+  return _mm256_mul_ps(_mm256_add_ps(row, _mm256_mul_ps(_mm256_set1_ps(q.f.gouraud[1][lane]), dx)),
+                       invW);
+}
+
+// A small triangle of a plain surface (no texture), in blocks of 4 x 2 pixels instead of rows of
+// 8: over the bunny's triangles that takes a fifth fewer groups to cover their pixels. Lanes 0
+// to 3 are row y, 4 to 7 row y + 1; each lane repeats the scalar reference's operations
+// (Fragment::PlaneAt, GouraudAt) at its own pixel. Blocks start at the box's left edge and row
+// y0, shifted left and up where they would leave the tile.
+template <Shader8 kShader>
+GIMBAL_AVX2 size_t ShadeBlocks(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx1,
+                               int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
+                               uint32_t* color, const LitColor* flat) {
+  const int left = std::max<int>(t.minX, tileX0) - tileX0;
+  const int bx0 = std::min(left, kTileSize - 4 * ((gx1 - left) / 4 + 1));
+  const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
+  const int by0 = (ly1 - ly0) % 2 == 0 && ly1 == kTileSize - 1 ? ly0 - 1 : ly0;
+  const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
+  // The first block's pixel centres' dx (x = tileX0 + bx0 + lane % 4), stepped by 4.
+  const __m256 dx0 = _mm256_sub_ps(
+      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0 + bx0),
+                                                        _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3))),
+                    _mm256_set1_ps(0.5f)),
+      _mm256_set1_ps(t.refX));
+  Fragment8 q;
+  bool begun = false;
+  __m256i packed = _mm256_setzero_si256();  // flat: one colour for the whole triangle
+  __m256 wA = _mm256_setzero_ps(), rA = wA, gA = wA, bA = wA;  // the planes' p[1], Gouraud
+  size_t shaded = 0;
+  for (int by = by0; by <= ly1; by += 2) {
+    const uint32_t* rowIds = ids + size_t(by) * kTileSize;
+    uint32_t* rowColor = color + size_t(by) * kTileSize;
+    // The pixel centres' dy in each half, as the scalar At computes it row by row.
+    const float dyA = (float(tileY0 + by) + 0.5f) - t.refY;
+    const float dyB = (float(tileY0 + by + 1) + 0.5f) - t.refY;
+    const __m256 dy = _mm256_setr_m128(_mm_set1_ps(dyA), _mm_set1_ps(dyB));
+    __m256 wRow = wA, rRow = wA, gRow = wA, bRow = wA;
+    bool rowBegun = false;
+    __m256 dx = dx0;
+    for (int bx = bx0; bx <= gx1; bx += 4, dx = _mm256_add_ps(dx, _mm256_set1_ps(4.0f))) {
+      const __m256i blockIds = _mm256_setr_m128i(
+          _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowIds + bx)),
+          _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowIds + kTileSize + bx)));
+      const __m256i hit = _mm256_cmpeq_epi32(blockIds, id8);
+      const int active = Mask(hit);
+      if (active == 0) continue;
+      if (!begun) {
+        Begin8(q, t, m, float(tileX0 + left) + 0.5f, float(y0) + 0.5f, float(tileX0 + gx1) + 0.5f,
+               float(y1) + 0.5f);
+        q.f.flat = flat;
+        if constexpr (kShader == Shader8::Flat) packed = ShadeFlat8<false>(q, active);
+        if constexpr (kShader == Shader8::Gouraud) {
+          q.f.BeginGouraud();
+          wA = _mm256_set1_ps(q.f.wPlane[1]);
+          rA = _mm256_set1_ps(q.f.gouraud[1][0]);
+          gA = _mm256_set1_ps(q.f.gouraud[1][1]);
+          bA = _mm256_set1_ps(q.f.gouraud[1][2]);
+        }
+        begun = true;
+      }
+      if constexpr (kShader == Shader8::Gouraud) {
+        if (!rowBegun) {  // the planes' p[0] + p[2] dy for this pair of rows
+          wRow = RowPlane(q.f.wPlane[0], q.f.wPlane[2], dy);
+          rRow = RowPlane(q.f.gouraud[0][0], q.f.gouraud[2][0], dy);
+          gRow = RowPlane(q.f.gouraud[0][1], q.f.gouraud[2][1], dy);
+          bRow = RowPlane(q.f.gouraud[0][2], q.f.gouraud[2][2], dy);
+          rowBegun = true;
+        }
+        const __m256 invW =
+            _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(wRow, _mm256_mul_ps(wA, dx)));
+        __m256 r = _mm256_mul_ps(_mm256_add_ps(rRow, _mm256_mul_ps(rA, dx)), invW);
+        __m256 g = _mm256_mul_ps(_mm256_add_ps(gRow, _mm256_mul_ps(gA, dx)), invW);
+        __m256 b = _mm256_mul_ps(_mm256_add_ps(bRow, _mm256_mul_ps(bA, dx)), invW);
+        if (!q.f.noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
+          r = _mm256_add_ps(r, BlockGouraud(q, 5, dx, dy, invW));
+          g = _mm256_add_ps(g, BlockGouraud(q, 6, dx, dy, invW));
+          b = _mm256_add_ps(b, BlockGouraud(q, 7, dx, dy, invW));
+        }
+        const __m256 a = q.f.opaque ? _mm256_set1_ps(1.0f) : BlockGouraud(q, 3, dx, dy, invW);
+        packed = PackPixels8({r, g, b, a});
+      }
+      auto* lo = reinterpret_cast<__m128i*>(rowColor + bx);
+      auto* hi = reinterpret_cast<__m128i*>(rowColor + kTileSize + bx);
+      const __m256i out = _mm256_blendv_epi8(
+          _mm256_setr_m128i(_mm_loadu_si128(lo), _mm_loadu_si128(hi)), packed, hit);
+      _mm_storeu_si128(lo, _mm256_castsi256_si128(out));
+      _mm_storeu_si128(hi, _mm256_extracti128_si256(out, 1));
+      shaded += size_t(std::popcount(unsigned(active)));
+    }
+  }
+  return shaded;
+}
+
 // ShadeTriangleAvx2's loop for one shader and kind of surface.
 template <Shader8 kShader, SurfaceKind kKind>
 GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
@@ -717,6 +819,12 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
     return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
                                                            tileY0, ids, color, spans, flat);
   const bool textured = m.texture != nullptr && env.textures;
+  if (!textured && spans == nullptr) {
+    return shader == Shader8::Flat
+               ? ShadeBlocks<Shader8::Flat>(t, id, m, gx1, y0, y1, tileX0, tileY0, ids, color, flat)
+               : ShadeBlocks<Shader8::Gouraud>(t, id, m, gx1, y0, y1, tileX0, tileY0, ids, color,
+                                               flat);
+  }
   if (shader == Shader8::Flat) {
     return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
                           t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat)

@@ -694,6 +694,54 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
   }
 }
 
+TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes) {
+  // A finely divided quad filling the frame, its first rows plain and the rest textured. The
+  // row of vertices they share is lit for the textured material (the last range naming a vertex
+  // wins), which keeps its specular apart: the plain triangles beside it interpolate one. The
+  // small triangles also reach every tile's last row and column.
+  Material plain;
+  plain.diffuse = color4(0.6f, 0.5f, 0.3f, 1);
+  plain.specular = color4(0.9f, 0.8f, 1.0f, 1);
+  plain.power = 12.0f;
+  Material textured = plain;
+  textured.diffuseTexture = 0;
+  Scene s = QuadScene(26, 20, 6, plain);
+  s.meshes[0] = Plane(26, 20, 64, 48, 0);
+  s.materials.push_back(textured);
+  Texture t;
+  t.levels.resize(1);
+  t.levels[0].width = t.levels[0].height = 8;
+  for (uint32_t i = 0; i < 64; ++i) t.levels[0].texels.push_back(0xFF000000u | (i * 0x0B0503u));
+  t.BuildMips();
+  s.textures.push_back(t);
+  Mesh& m = s.meshes[0];
+  const auto half = static_cast<uint32_t>(m.indices.size() / 2 / 3 * 3);
+  m.ranges = {{0, half, 0}, {half, static_cast<uint32_t>(m.indices.size()) - half, 1}};
+  Light light;
+  light.type = LightType::Point;
+  light.position = point3(1.0f, 0.5f, 3.0f);
+  s.lights.push_back(light);
+  for (Shading sh : {Shading::Gouraud, Shading::Flat}) {
+    RenderOptions o = Options(sh, 2);
+    o.width = 301;
+    o.height = 191;
+    const View v = MakeView(FrontCamera(), o.width, o.height);
+    Image scalar;
+    o.simd = SimdLevel::Scalar;
+    Renderer(o).Render(s, v, scalar);
+    size_t lit = 0;  // the specular shows
+    for (const uint32_t p : scalar.pixels) lit += Channel(p, 2) > 200 ? 1 : 0;
+    EXPECT_GT(lit, 100u);
+    for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
+      if (!IsSupported(level)) continue;
+      o.simd = level;
+      Image simd;
+      Renderer(o).Render(s, v, simd);
+      ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh) << ", " << ToString(level);
+    }
+  }
+}
+
 TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
   // Small triangles with their vertices on pixel centres (edges through centres, where the
   // top-left rule decides) and at random sub-pixel spots, each vertex its own colour: every
