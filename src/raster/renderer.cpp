@@ -166,6 +166,7 @@ struct Renderer::Impl {
       w.clip.resize(kChunkVertices);
       w.spans.resize(kTileSpans + 1);
       w.screen.resize(kChunkVertices);
+      w.outcode.resize(kChunkVertices);
     }
   }
 
@@ -224,6 +225,7 @@ struct Renderer::Impl {
     std::vector<point3> a, b;
     std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
     std::vector<ScreenVertex> screen;  // and their projections
+    std::vector<uint8_t> outcode;      // and Classify's bits
     std::vector<uint16_t> slotOf;      // ListVertices: per mesh vertex, kNoSlot between uses
     // The AVX2 raster pass's row spans of the tile's large triangles, in bin order (the shade
     // pass walks the same order); the one past kTileSpans takes the rest and is not read.
@@ -707,11 +709,11 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     const point4 c = point4(mesh.positions[chunk.vertices[i]], 1.0f) * w.toClip;
     s.clip[i] = c;
     s.screen[i] = Project(c, halfW, halfH);
+    s.outcode[i] = static_cast<uint8_t>(Classify(c, guard));
   }
   const ScreenVertex* screen = s.screen.data();
   const point4* clip = s.clip.data();
   const bool flat = options.shading == Shading::Flat;
-  const float g = guard;
   const uint16_t* slot = chunk.slots.data();
   for (const Segment& segment : chunk.segments) {
     const int32_t material = segment.material;
@@ -729,7 +731,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
                                              w.vertexBase + idx[2]};
       const std::array<point4, 3> p = {clip[slot[0]], clip[slot[1]], clip[slot[2]]};
-      const int k0 = Classify(p[0], g), k1 = Classify(p[1], g), k2 = Classify(p[2], g);
+      const int k0 = s.outcode[slot[0]], k1 = s.outcode[slot[1]], k2 = s.outcode[slot[2]];
       // Not finite, or outside one of the frustum's planes entirely: nothing to draw.
       if (((k0 | k1 | k2) & kNotFinite) != 0 || (k0 & k1 & k2 & kOutside) != 0) {
         ++chunk.culled;
