@@ -514,17 +514,13 @@ void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
     ++chunk.culled;
     return;
   }
-  float z[3], invW[3];
-  int64_t X[3], Y[3];
-  for (int k = 0; k < 3; ++k) {
-    const ScreenVertex& v = sv[size_t(k)];
-    X[k] = v.X;
-    Y[k] = v.Y;
-    z[k] = v.z;
-    invW[k] = v.invW;
-  }
-  int o[3] = {0, 1, 2};
-  if (area < 0) std::swap(o[1], o[2]);
+  // The vertices in clockwise order (on the y-down screen), so that every index below is a
+  // constant.
+  const int o1 = area < 0 ? 2 : 1, o2 = area < 0 ? 1 : 2;
+  const int64_t X[3] = {sv[0].X, sv[size_t(o1)].X, sv[size_t(o2)].X};
+  const int64_t Y[3] = {sv[0].Y, sv[size_t(o1)].Y, sv[size_t(o2)].Y};
+  const float z[3] = {sv[0].z, sv[size_t(o1)].z, sv[size_t(o2)].z};
+  const uint32_t vertex[3] = {index[0], index[size_t(o1)], index[size_t(o2)]};
 
   const int64_t minXf = std::min({X[0], X[1], X[2]}), maxXf = std::max({X[0], X[1], X[2]});
   const int64_t minYf = std::min({Y[0], Y[1], Y[2]}), maxYf = std::max({Y[0], Y[1], Y[2]});
@@ -544,8 +540,8 @@ void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
   TriSetup staged;  // streaming: built here, then stored whole
   TriSetup& t = streaming ? staged : chunk.tris[local];
   for (int e = 0; e < 3; ++e) {
-    // Edge e runs between the two vertices other than o[e], in positive order.
-    const int a = o[(e + 1) % 3], b = o[(e + 2) % 3];
+    // Edge e runs between the two vertices other than e, in positive order.
+    const int a = (e + 1) % 3, b = (e + 2) % 3;
     const int64_t A = Y[a] - Y[b], B = X[b] - X[a];
     const bool topLeft = A > 0 || (A == 0 && B > 0);
     t.a[e] = static_cast<int32_t>(A);
@@ -557,11 +553,11 @@ void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
   t.minY = static_cast<int16_t>(y0);
   t.maxY = static_cast<int16_t>(y1);
 
-  // Float planes from the snapped coordinates, relative to vertex o[0].
+  // Float planes from the snapped coordinates, relative to vertex 0.
   double fx[3], fy[3];
   for (int k = 0; k < 3; ++k) {
-    fx[k] = double(X[o[k]]) / kSubPixel;
-    fy[k] = double(Y[o[k]]) / kSubPixel;
+    fx[k] = double(X[k]) / kSubPixel;
+    fy[k] = double(Y[k]) / kSubPixel;
   }
   const double areaD = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
   const double inv = 1.0 / areaD;
@@ -574,17 +570,19 @@ void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
   t.bB[0] = static_cast<float>(b1);
   t.bA[1] = static_cast<float>(a2);
   t.bB[1] = static_cast<float>(b2);
-  const double z0 = z[o[0]], dz1 = double(z[o[1]]) - z0, dz2 = double(z[o[2]]) - z0;
-  t.z0 = z[o[0]];
+  const double z0 = z[0], dz1 = double(z[1]) - z0, dz2 = double(z[2]) - z0;
+  t.z0 = z[0];
   t.zA = static_cast<float>(dz1 * a1 + dz2 * a2);
   t.zB = static_cast<float>(dz1 * b1 + dz2 * b2);
-  for (int k = 0; k < 3; ++k) t.invW[k] = invW[o[k]];
+  t.invW[0] = sv[0].invW;
+  t.invW[1] = sv[size_t(o1)].invW;
+  t.invW[2] = sv[size_t(o2)].invW;
   // All three vertices are in varyings, or all three in chunk.clipped (which may still grow: a
   // pointer once the chunk is done).
-  const uint32_t i0 = index[size_t(o[0])] & ~kClippedVertex;
+  const uint32_t i0 = vertex[0] & ~kClippedVertex;
   for (int k = 1; k < 3; ++k)
-    t.dv[k - 1] = static_cast<int32_t>(int64_t(index[size_t(o[k])] & ~kClippedVertex) - i0);
-  if ((index[size_t(o[0])] & kClippedVertex) == 0) {
+    t.dv[k - 1] = static_cast<int32_t>(int64_t(vertex[k] & ~kClippedVertex) - i0);
+  if ((vertex[0] & kClippedVertex) == 0) {
     t.v0 = &varyings[i0];
   } else {
     t.v0 = nullptr;
