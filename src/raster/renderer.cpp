@@ -271,9 +271,10 @@ struct Renderer::Impl {
   // cores are far apart that is slow (a setup chunk took 1.7 times as long as on one thread, a
   // lighting vertex task 2 to 3 times), and streaming stores, which skip it, made the bunny 13 %
   // faster; where they share a cache, the reads from memory that streaming leaves made it 5 %
-  // slower. This machine's virtual cores have been both, minutes apart. Vertices that are only
-  // copied, or that the setup reads back (flat shading's face colour), are never streamed: a
-  // copy does not hide the stores' cost (ctf_inyard's vertex stage took 0.45 ms instead of 0.3).
+  // slower. This machine's virtual cores have been both, minutes apart. The vertices are
+  // streamed only with Gouraud shading, whose setup never reads them: flat shading's reads them
+  // straight back (the face colour), and Phong's and the debugging views' vertex stage is a
+  // copy, which streamed measured slower (0.45 ms instead of 0.3 on ctf_inyard).
   bool streaming = false;
   StoreChooser chooser;
   std::vector<InstanceWork> instances;

@@ -685,7 +685,8 @@ GIMBAL_AVX2 size_t ShadeBlocks(const TriSetup& t, uint32_t id, const FrameMateri
   const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
   const int by0 = (ly1 - ly0) % 2 == 0 && ly1 == kTileSize - 1 ? ly0 - 1 : ly0;
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
-  // The first block's pixel centres' dx (x = tileX0 + bx0 + lane % 4), stepped by 4.
+  // The first block's pixel centres' dx (x = tileX0 + bx0 + lane % 4), stepped by 4: exact, as
+  // the scalar one is (pixel centres minus refX, which has 8 fractional bits, within 2^16).
   const __m256 dx0 = _mm256_sub_ps(
       _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0 + bx0),
                                                         _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3))),
