@@ -274,7 +274,8 @@ struct Renderer::Impl {
   // slower. This machine's virtual cores have been both, minutes apart. The vertices are
   // streamed only with Gouraud shading, whose setup never reads them: flat shading's reads them
   // straight back (the face colour), and Phong's and the debugging views' vertex stage is a
-  // copy, which streamed measured slower (0.45 ms instead of 0.3 on ctf_inyard).
+  // copy, which streamed was slower (ctf_inyard's copied vertices: 0.45 ms instead of 0.3).
+  // Gouraud copies a level's lightmapped vertices too: there the chooser's timing decides.
   bool streaming = false;
   StoreChooser chooser;
   std::vector<InstanceWork> instances;
