@@ -209,9 +209,10 @@ struct Renderer::Impl {
     std::vector<uint16_t> slots;
     std::vector<uint32_t> source;
     size_t sourceVertexCount = 0;
-    // Binning: the triangles grouped by tile in one array (per-tile vectors would put different
-    // chunks' small allocations side by side in the heap, and the threads writing them would
-    // share cache lines), built in the worker's scratch and copied here whole.
+    // Binning: (tile, triangle) pairs as emitted, then grouped by tile in one array (per-tile
+    // vectors would put different chunks' small allocations side by side in the heap, and the
+    // threads writing them would share cache lines).
+    std::vector<uint64_t> pairs;     // tile << 32 | index into tris
     std::vector<uint32_t> binStart;  // per tile, and one past the last: where its run starts
     std::vector<uint32_t> binned;    // indices into tris by tile, in order within a tile
     std::span<const uint32_t> Bin(int tile) const {
@@ -225,13 +226,8 @@ struct Renderer::Impl {
     std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
     std::vector<ScreenVertex> screen;  // and their projections
     std::vector<uint8_t> outcode;      // and Classify's bits
-    // The current chunk's (tile, triangle) pairs as emitted (tile << 32 | index into tris), and
-    // its bins as built from them. Here, not in the chunk: the chunks move between workers from
-    // frame to frame, and these are written all over.
-    std::vector<uint64_t> pairs;
-    std::vector<uint32_t> binStart, binned;
-    size_t shaded = 0;             // pixels this frame's tiles shaded on this worker
-    std::vector<uint16_t> slotOf;  // ListVertices: per mesh vertex, kNoSlot between uses
+    size_t shaded = 0;                 // pixels this frame's tiles shaded on this worker
+    std::vector<uint16_t> slotOf;      // ListVertices: per mesh vertex, kNoSlot between uses
     // The AVX2 raster pass's row spans of the tile's large triangles, in bin order (the shade
     // pass walks the same order); the one past kTileSpans takes the rest and is not read.
     std::vector<detail::RowSpans> spans;
@@ -246,12 +242,11 @@ struct Renderer::Impl {
   void SetupStage(const RenderOptions& options);
   void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker);
   void ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s);
-  void Emit(Chunk& chunk, WorkerScratch& s, int32_t material, const std::array<ScreenVertex, 3>& sv,
+  void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
             const std::array<uint32_t, 3>& index, const LitColor& flat,
             const RenderOptions& options);
-  void ClipAndEmit(Chunk& chunk, WorkerScratch& s, int32_t material,
-                   const std::array<ClipVertex, 3>& tri, const LitColor& flat,
-                   const RenderOptions& options);
+  void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
+                   const LitColor& flat, const RenderOptions& options);
   void RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
   // A tile that no triangle touches: the background (and depth 1) straight into the frame,
   // without the tile buffers. False when some triangle does touch it.
@@ -503,8 +498,7 @@ LitColor Renderer::Impl::FaceColor(const Chunk& chunk, int32_t material, uint32_
   return LightPoint(rig, colors, (a.position + b.position + c.position) * (1.0f / 3.0f), normal);
 }
 
-void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
-                          const std::array<ScreenVertex, 3>& sv,
+void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
                           const std::array<uint32_t, 3>& index, const LitColor& flat,
                           const RenderOptions& options) {
   if (!sv[0].ok || !sv[1].ok || !sv[2].ok) {
@@ -599,10 +593,10 @@ void Renderer::Impl::Emit(Chunk& chunk, WorkerScratch& s, int32_t material,
   }
   for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
     for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
-      s.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
+      chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
 }
 
-void Renderer::Impl::ClipAndEmit(Chunk& chunk, WorkerScratch& s, int32_t material,
+void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
                                  const std::array<ClipVertex, 3>& tri, const LitColor& flat,
                                  const RenderOptions& options) {
   // Sutherland-Hodgman against near (z >= 0), far (z <= w) and the guard band's four sides.
@@ -657,7 +651,7 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, WorkerScratch& s, int32_t materia
   const auto base = static_cast<uint32_t>(chunk.clipped.size());
   for (int k = 0; k < count; ++k) chunk.clipped.push_back(in[k].v);
   for (int k = 1; k + 1 < count; ++k) {
-    Emit(chunk, s, material,
+    Emit(chunk, material,
          {Project(in[0].clip, halfW, halfH), Project(in[k].clip, halfW, halfH),
           Project(in[k + 1].clip, halfW, halfH)},
          {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
@@ -706,7 +700,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   const Mesh& mesh = *w.mesh;
   WorkerScratch& s = scratch[size_t(worker)];
   ListVertices(chunk, mesh, s);
-  s.pairs.clear();
+  chunk.pairs.clear();
   // One vertex's clip coordinates are the same in every chunk that uses it (scalar, not a batch
   // kernel whose results could depend on a point's place in the batch): shared edges must meet.
   for (size_t i = 0; i < chunk.vertices.size(); ++i) {
@@ -734,7 +728,6 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
       const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
                                              w.vertexBase + idx[2]};
-      const std::array<point4, 3> p = {clip[slot[0]], clip[slot[1]], clip[slot[2]]};
       const int k0 = s.outcode[slot[0]], k1 = s.outcode[slot[1]], k2 = s.outcode[slot[2]];
       // Not finite, or outside one of the frustum's planes entirely: nothing to draw.
       if (((k0 | k1 | k2) & kNotFinite) != 0 || (k0 & k1 & k2 & kOutside) != 0) {
@@ -744,35 +737,27 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       const LitColor face =
           flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
-        Emit(chunk, s, material, {s0, s1, s2}, index, face, options);
+        Emit(chunk, material, {s0, s1, s2}, index, face, options);
       } else {
-        ClipAndEmit(chunk, s, material,
-                    {ClipVertex{p[0], varyings[index[0]]}, ClipVertex{p[1], varyings[index[1]]},
-                     ClipVertex{p[2], varyings[index[2]]}},
+        ClipAndEmit(chunk, material,
+                    {ClipVertex{clip[slot[0]], varyings[index[0]]},
+                     ClipVertex{clip[slot[1]], varyings[index[1]]},
+                     ClipVertex{clip[slot[2]], varyings[index[2]]}},
                     face, options);
       }
     }
   }
-  // Group the pairs by tile (a counting sort, stable), then copy the bins to the chunk, where the
-  // tiles on every core read them.
-  std::vector<uint32_t>& start = s.binStart;
+  // Group the pairs by tile (a counting sort, stable).
+  std::vector<uint32_t>& start = chunk.binStart;
   start.assign(size_t(tilesX) * size_t(tilesY) + 1, 0);
-  for (const uint64_t pair : s.pairs) ++start[size_t(pair >> 32) + 1];
+  for (const uint64_t pair : chunk.pairs) ++start[size_t(pair >> 32) + 1];
   for (size_t t = 1; t < start.size(); ++t) start[t] += start[t - 1];
-  s.binned.resize(s.pairs.size());
-  for (const uint64_t pair : s.pairs) s.binned[start[size_t(pair >> 32)]++] = uint32_t(pair);
+  chunk.binned.resize(chunk.pairs.size());
+  for (const uint64_t pair : chunk.pairs)
+    chunk.binned[start[size_t(pair >> 32)]++] = uint32_t(pair);
   for (size_t t = start.size() - 1; t > 0; --t) start[t] = start[t - 1];  // back to the starts
   start[0] = 0;
-  chunk.binStart.resize(start.size());
-  chunk.binned.resize(s.binned.size());
-  if (streaming) {
-    StreamCopy(chunk.binStart.data(), start.data(), start.size() * 4);
-    StreamCopy(chunk.binned.data(), s.binned.data(), s.binned.size() * 4);
-    _mm_sfence();
-  } else {
-    std::copy(start.begin(), start.end(), chunk.binStart.begin());
-    std::copy(s.binned.begin(), s.binned.end(), chunk.binned.begin());
-  }
+  if (streaming) _mm_sfence();
   // The chunk's arrays no longer grow: clipped vertices get their pointers.
   for (const Chunk::Fixup& f : chunk.fixups) chunk.tris[f.triangle].v0 = &chunk.clipped[f.vertex];
 }
@@ -780,14 +765,6 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
 void Renderer::Impl::SetupStage(const RenderOptions& options) {
   pool.Run(static_cast<int>(chunkCount),
            [&](int task, int worker) { SetupChunk(chunks[size_t(task)], options, worker); });
-  // Any worker may take any chunk next frame: each has room for the largest one's pairs.
-  size_t most = 0;
-  for (size_t c = 0; c < chunkCount; ++c) most = std::max(most, chunks[c].binned.size());
-  for (WorkerScratch& w : scratch) {
-    w.pairs.reserve(most);
-    w.binned.reserve(most);
-    w.binStart.reserve(size_t(tilesX) * size_t(tilesY) + 1);
-  }
 }
 
 // The depth test of four pixels of one triangle (the scalar loop's float operations): covered

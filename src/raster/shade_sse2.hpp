@@ -22,8 +22,8 @@ struct Fragment4 {
   __m128 b0, b1, b2, w, invW;
 
   // Fragment::PlaneAt across the lanes.
-  __m128 PlaneAt(const float p[3]) const {
-    return _mm_add_ps(_mm_set1_ps(p[0] + p[2] * dy), _mm_mul_ps(_mm_set1_ps(p[1]), dx));
+  __m128 PlaneAt(float p0, float p1, float p2) const {
+    return _mm_add_ps(_mm_set1_ps(p0 + p2 * dy), _mm_mul_ps(_mm_set1_ps(p1), dx));
   }
   void At(int x, int y) {
     const TriSetup& t = *f.tri;
@@ -37,7 +37,7 @@ struct Fragment4 {
         _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(_mm_set1_ps(1.0f), l1), l2), _mm_set1_ps(t.invW[0]));
     const __m128 q1 = _mm_mul_ps(l1, _mm_set1_ps(t.invW[1]));
     const __m128 q2 = _mm_mul_ps(l2, _mm_set1_ps(t.invW[2]));
-    w = PlaneAt(f.wPlane);
+    w = PlaneAt(f.wPlane[0], f.wPlane[1], f.wPlane[2]);
     invW = _mm_div_ps(_mm_set1_ps(1.0f), w);
     b0 = _mm_mul_ps(q0, invW);
     b1 = _mm_mul_ps(q1, invW);
@@ -283,10 +283,9 @@ struct FlatShader4 {
 struct GouraudShader4 {
   __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
                                                        int active) {
-    auto at = [&](int lane) {
-      const float* g = q.f.gouraud[0] + lane;  // Fragment::GouraudAt
-      const __m128 row = _mm_set1_ps(g[0] + g[16] * q.dy);
-      return _mm_mul_ps(_mm_add_ps(row, _mm_mul_ps(_mm_set1_ps(g[8]), q.dx)), q.invW);
+    auto at = [&](int lane) {  // Fragment::GouraudAt
+      const float(&g)[3][8] = q.f.gouraud;
+      return _mm_mul_ps(q.PlaneAt(g[0][lane], g[1][lane], g[2][lane]), q.invW);
     };
     const Color4x4 d{at(0), at(1), at(2), at(3)};
     const __m128 s[3] = {at(5), at(6), at(7)};

@@ -62,9 +62,10 @@ struct Fragment {
     p[1] = t.bA[0] * k1 + t.bA[1] * k2;
     p[2] = t.bB[0] * k1 + t.bB[1] * k2;
   }
-  // The SIMD forms compute p[0] + p[2] dy once per row, then add p[1] dx across the lanes.
-  static float PlaneAt(const float p[3], float dx, float dy) {
-    return (p[0] + p[2] * dy) + p[1] * dx;
+  // The plane (p0, p1, p2) at offset (dx, dy) from vertex 0. The SIMD forms compute
+  // p0 + p2 dy once per row, then add p1 dx across the lanes.
+  static float PlaneAt(float p0, float p1, float p2, float dx, float dy) {
+    return (p0 + p2 * dy) + p1 * dx;
   }
 
   // The per-triangle constants, when the tile loop moves to another triangle.
@@ -175,7 +176,7 @@ struct Fragment {
   }
   // Channel `lane` of Gouraud's colour at the pixel (after At).
   float GouraudAt(int lane) const {
-    return ((gouraud[0][lane] + gouraud[2][lane] * dy) + gouraud[1][lane] * dx) * invW;
+    return PlaneAt(gouraud[0][lane], gouraud[1][lane], gouraud[2][lane], dx, dy) * invW;
   }
 
   // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).
@@ -185,7 +186,7 @@ struct Fragment {
     dy = (float(y) + 0.5f) - t.refY;
     const float l1 = t.bA[0] * dx + t.bB[0] * dy, l2 = t.bA[1] * dx + t.bB[1] * dy;
     const float q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-    W = PlaneAt(wPlane, dx, dy);
+    W = PlaneAt(wPlane[0], wPlane[1], wPlane[2], dx, dy);
     invW = 1.0f / W;
     b[0] = q0 * invW;
     b[1] = q1 * invW;

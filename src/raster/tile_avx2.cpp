@@ -31,8 +31,7 @@ struct Fragment8 {
   // addressing needs no division (LaneAddressable), so that no group checks either again.
   const Texture::Level* level0[2];
   __m256 size0[2][2];  // and that level's width and height as floats
-  __m256 dx;           // At: the pixel centres' offsets from vertex 0
-  float dy;
+  __m256 dx, dy;       // At: the pixel centres' offsets from vertex 0
   __m256 b0, b1, b2, invW;
 };
 
@@ -61,10 +60,14 @@ GIMBAL_AVX2 inline void Begin8(Fragment8& q, const TriSetup& t, const FrameMater
   }
 }
 
-// Fragment::PlaneAt across the lanes (after AtW or At).
-GIMBAL_AVX2 inline __m256 PlaneAt(const Fragment8& q, const float p[3]) {
-  return _mm256_add_ps(_mm256_set1_ps(p[0] + p[2] * q.dy),
-                       _mm256_mul_ps(_mm256_set1_ps(p[1]), q.dx));
+// Fragment::PlaneAt's first sum, p0 + p2 dy, across the lanes.
+GIMBAL_AVX2 inline __m256 RowPlane(float p0, float p2, __m256 dy) {
+  return _mm256_add_ps(_mm256_set1_ps(p0), _mm256_mul_ps(_mm256_set1_ps(p2), dy));
+}
+
+// Fragment::PlaneAt across the lanes, each at its own offsets dx and dy.
+GIMBAL_AVX2 inline __m256 PlaneAt8(float p0, float p1, float p2, __m256 dx, __m256 dy) {
+  return _mm256_add_ps(RowPlane(p0, p2, dy), _mm256_mul_ps(_mm256_set1_ps(p1), dx));
 }
 
 // The pixels' offsets and w only: what Gouraud's planes need.
@@ -73,19 +76,19 @@ GIMBAL_AVX2 inline void AtW(Fragment8& q, int x, int y) {
   const __m256 px = _mm256_add_ps(
       _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x), Lanes8())), _mm256_set1_ps(0.5f));
   q.dx = _mm256_sub_ps(px, _mm256_set1_ps(t.refX));
-  q.dy = (float(y) + 0.5f) - t.refY;
-  q.invW = _mm256_div_ps(_mm256_set1_ps(1.0f), PlaneAt(q, q.f.wPlane));
+  q.dy = _mm256_set1_ps((float(y) + 0.5f) - t.refY);
+  const float* w = q.f.wPlane;
+  q.invW = _mm256_div_ps(_mm256_set1_ps(1.0f), PlaneAt8(w[0], w[1], w[2], q.dx, q.dy));
 }
 
 GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
   const TriSetup& t = *q.f.tri;
   AtW(q, x, y);
-  const __m256 dx = q.dx;
-  const float dy = q.dy;
-  const __m256 l1 =
-      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[0]), dx), _mm256_set1_ps(t.bB[0] * dy));
-  const __m256 l2 =
-      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[1]), dx), _mm256_set1_ps(t.bB[1] * dy));
+  const __m256 dx = q.dx, dy = q.dy;
+  const __m256 l1 = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[0]), dx),
+                                  _mm256_mul_ps(_mm256_set1_ps(t.bB[0]), dy));
+  const __m256 l2 = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(t.bA[1]), dx),
+                                  _mm256_mul_ps(_mm256_set1_ps(t.bB[1]), dy));
   const __m256 q0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), l1), l2),
                                   _mm256_set1_ps(t.invW[0]));
   const __m256 q1 = _mm256_mul_ps(l1, _mm256_set1_ps(t.invW[1]));
@@ -95,13 +98,7 @@ GIMBAL_AVX2 inline void At(Fragment8& q, int x, int y) {
   q.b2 = _mm256_mul_ps(q2, q.invW);
 }
 
-GIMBAL_AVX2 inline __m256 Mix(const Fragment8& q, float a0, float a1, float a2) {
-  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(a0), q.b0),
-                                     _mm256_mul_ps(_mm256_set1_ps(a1), q.b1)),
-                       _mm256_mul_ps(_mm256_set1_ps(a2), q.b2));
-}
-
-// Mix with the vertex values already across the lanes (the same operations).
+// Fragment::Mix with the vertex values across the lanes.
 GIMBAL_AVX2 inline __m256 Mix(const Fragment8& q, const __m256 a[3]) {
   return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a[0], q.b0), _mm256_mul_ps(a[1], q.b1)),
                        _mm256_mul_ps(a[2], q.b2));
@@ -460,11 +457,14 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
   return Surface8<kTextured>(q, d, s, active);
 }
 
-// Fragment::GouraudAt across the lanes.
+// Fragment::GouraudAt across the lanes, at their offsets dx and dy and their w.
+GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane, __m256 dx, __m256 dy,
+                                     __m256 invW) {
+  const float(&g)[3][8] = q.f.gouraud;
+  return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
+}
 GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane) {
-  const float* g = q.f.gouraud[0] + lane;
-  const __m256 row = _mm256_set1_ps(g[0] + g[16] * q.dy);
-  return _mm256_mul_ps(_mm256_add_ps(row, _mm256_mul_ps(_mm256_set1_ps(g[8]), q.dx)), q.invW);
+  return GouraudAt8(q, lane, q.dx, q.dy, q.invW);
 }
 
 template <bool kTextured>
@@ -658,19 +658,6 @@ GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
 
 namespace {
 
-// A plane's p[0] + p[2] dy (Fragment::PlaneAt's first sum) with dy across the lanes.
-GIMBAL_AVX2 inline __m256 RowPlane(float p0, float p2, __m256 dy) {
-  return _mm256_add_ps(_mm256_set1_ps(p0), _mm256_mul_ps(_mm256_set1_ps(p2), dy));
-}
-
-// Fragment::GouraudAt for the lanes of a 4 x 2 block (their offsets dx and dy across the lanes).
-GIMBAL_AVX2 inline __m256 BlockGouraud(const Fragment8& q, int lane, __m256 dx, __m256 dy,
-                                       __m256 invW) {
-  const __m256 row = RowPlane(q.f.gouraud[0][lane], q.f.gouraud[2][lane], dy);
-  return _mm256_mul_ps(_mm256_add_ps(row, _mm256_mul_ps(_mm256_set1_ps(q.f.gouraud[1][lane]), dx)),
-                       invW);
-}
-
 // A small triangle of a plain surface (no texture), in blocks of 4 x 2 pixels instead of rows of
 // 8: over the bunny's triangles that takes a fifth fewer groups to cover their pixels. Lanes 0
 // to 3 are row y, 4 to 7 row y + 1; each lane repeats the scalar reference's operations
@@ -742,11 +729,11 @@ GIMBAL_AVX2 size_t ShadeBlocks(const TriSetup& t, uint32_t id, const FrameMateri
         __m256 g = _mm256_mul_ps(_mm256_add_ps(gRow, _mm256_mul_ps(gA, dx)), invW);
         __m256 b = _mm256_mul_ps(_mm256_add_ps(bRow, _mm256_mul_ps(bA, dx)), invW);
         if (!q.f.noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
-          r = _mm256_add_ps(r, BlockGouraud(q, 5, dx, dy, invW));
-          g = _mm256_add_ps(g, BlockGouraud(q, 6, dx, dy, invW));
-          b = _mm256_add_ps(b, BlockGouraud(q, 7, dx, dy, invW));
+          r = _mm256_add_ps(r, GouraudAt8(q, 5, dx, dy, invW));
+          g = _mm256_add_ps(g, GouraudAt8(q, 6, dx, dy, invW));
+          b = _mm256_add_ps(b, GouraudAt8(q, 7, dx, dy, invW));
         }
-        const __m256 a = q.f.opaque ? _mm256_set1_ps(1.0f) : BlockGouraud(q, 3, dx, dy, invW);
+        const __m256 a = q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3, dx, dy, invW);
         packed = PackPixels8({r, g, b, a});
       }
       auto* lo = reinterpret_cast<__m128i*>(rowColor + bx);
