@@ -15,6 +15,7 @@ inline constexpr int kTileShift = 6;
 inline constexpr int kTileSize = 1 << kTileShift;  // 64 x 64 pixel tiles
 inline constexpr int kSubPixelBits = 8;            // fixed-point screen coordinates
 inline constexpr int kSubPixel = 1 << kSubPixelBits;
+inline constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;  // a tile's visibility buffer: no triangle
 
 // Everything a vertex carries past the vertex stage (view space, the eye at the origin).
 struct Varying {
@@ -32,7 +33,8 @@ struct FrameMaterial {
   const Texture* lightmap = nullptr;  // with uv1; such materials are not lit (baked light)
   bool vertexDiffuse = false;         // D3DMCS_COLOR1: the mesh's vertex colours are Cd
   bool alphaTest = false;             // the diffuse texture's alpha decides coverage
-  uint32_t emissiveBytes = 0;         // lightmapped: the emissive colour as bytes (alpha 0)
+  bool plain = false;          // no texture or lightmap in use: nothing to sample, only lit colours
+  uint32_t emissiveBytes = 0;  // lightmapped: the emissive colour as bytes (alpha 0)
 };
 
 // A triangle ready for the tiles: fixed-point screen vertices (8 sub-pixel bits) with edge
@@ -55,9 +57,19 @@ struct alignas(64) TriSetup {
   int32_t dv[2];
   int32_t material;
   bool small;  // extents under 64 pixels: edge functions over its box fit in int32
+  // Gouraud (MakeGouraudPlanes): every vertex's diffuse alpha is 1; no vertex has a specular
+  // colour (its planes are 0).
+  bool opaque, noSpecular;
   const Varying& V(int k) const { return k == 0 ? *v0 : v0[dv[k - 1]]; }
 };
 static_assert(sizeof(TriSetup) == 128);
+
+// Gouraud's colour planes of one triangle (Fragment::Plane's p[0], p[1], p[2] as rows): diffuse
+// r, g, b, a in lanes 0 to 3 and specular r, g, b in lanes 5 to 7 (lane 4 repeats alpha). The
+// setup makes them beside the triangle's TriSetup, so that the tiles read no vertex.
+struct alignas(32) GouraudPlanes {
+  float p[3][8];
+};
 
 inline int64_t FloorDiv(int64_t n, int64_t d) {  // d > 0
   const int64_t q = n / d;

@@ -29,6 +29,7 @@ using detail::Varying;
 
 namespace {
 
+using detail::kNoTriangle;
 using detail::kSubPixel;
 using detail::kSubPixelBits;
 using detail::kTileShift;
@@ -39,9 +40,9 @@ constexpr uint32_t kChunkVertices = 3 * kTriangleChunk;  // at most, per chunk
 constexpr uint16_t kNoSlot = 0xFFFF;                     // Chunk::slots: an index out of range
 constexpr size_t kTileSpans = 256;  // large triangles per tile whose row spans the shade pass gets
 static_assert(kChunkVertices < kNoSlot);
-constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
 constexpr size_t kPrefetch = 4;                   // triangles ahead in a tile's bin
+constexpr uint32_t kSetupPrefetch = 8;            // and in a chunk, for Gouraud's vertex colours
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
 static_assert(kMaxSide - 1 <= std::numeric_limits<int16_t>::max());  // TriSetup's box
@@ -194,6 +195,9 @@ struct Renderer::Impl {
     std::vector<TriSetup> tris;
     uint32_t triCount = 0;
     std::vector<LitColor> flat;  // flat shading: each triangle's colour, as tris (kept likewise)
+    // Gouraud: each triangle's colour planes, as tris (not made for lightmapped materials with
+    // textures on, which are not lit).
+    std::vector<detail::GouraudPlanes> gouraud;
     std::vector<Varying> clipped;
     struct Fixup {
       uint32_t triangle, vertex;  // tris[triangle].v0 = &clipped[vertex]
@@ -247,15 +251,25 @@ struct Renderer::Impl {
             const RenderOptions& options);
   void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
                    const LitColor& flat, const RenderOptions& options);
-  void RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
+  // The raster pass: depth and the visibility buffer, and with DrawsPlainInRaster the plain
+  // triangles' colours too. Whether any triangle is left for the shade pass.
+  bool RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
+  // Whether the raster pass draws plain triangles (FrameMaterial::plain) whole: at AVX2, in the
+  // shading models with an eight-lane form. A second pass over the ids cost the bunny more than
+  // the pixels that one pass shades and a nearer triangle then covers (2 % of them).
+  static bool DrawsPlainInRaster(const RenderOptions& options, SimdLevel level) {
+    return level >= SimdLevel::AVX2 &&
+           (options.shading == Shading::Flat || options.shading == Shading::Gouraud);
+  }
   // A tile that no triangle touches: the background (and depth 1) straight into the frame,
   // without the tile buffers. False when some triangle does touch it.
   bool FillEmptyTile(int tile, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
   template <class Shader>
+  // `deferred`: RasterTile left triangles for this pass (else it only writes the colours out).
   void ShadeTileSimd(int tile, int worker, const RenderOptions& options, SimdLevel level,
-                     Image& out, ImageF* depth);
+                     bool deferred, Image& out, ImageF* depth);
   LitColor FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
                      uint32_t i2) const;
 
@@ -267,7 +281,9 @@ struct Renderer::Impl {
   // lighting vertex task 2 to 3 times), and streaming stores, which skip it, made the bunny 13 %
   // faster; where they share a cache, the reads from memory that streaming leaves made it 5 %
   // slower. This machine's virtual cores have been both, minutes apart. The vertices are
-  // streamed only with Gouraud shading, whose setup never reads them: flat shading's reads them
+  // streamed only with Gouraud shading, whose setup reads only their colours (fetched a few
+  // triangles ahead, for the colour planes) and whose plain triangles' tiles read none of
+  // them: flat shading's reads them
   // straight back (the face colour), and Phong's and the debugging views' vertex stage is a
   // copy, which streamed was slower (ctf_inyard's copied vertices: 0.45 ms instead of 0.3).
   // Gouraud copies a level's lightmapped vertices too: there the chooser's timing decides.
@@ -323,6 +339,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.lightmap = texture(m.lightmap);
     f.vertexDiffuse = false;
     f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
+    f.plain = !options.textures || (f.texture == nullptr && f.lightmap == nullptr);
     f.emissiveBytes = Image::Pack(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
   }
 
@@ -586,6 +603,25 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
   }
   t.material = material;
   t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
+  t.opaque = t.noSpecular = false;
+  if (options.shading == Shading::Gouraud) {
+    if (local == chunk.gouraud.size()) chunk.gouraud.emplace_back();
+    const FrameMaterial& m = materials[size_t(material)];
+    if (m.lightmap == nullptr || !options.textures) {
+      const Varying* v[3];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t i = vertex[k] & ~kClippedVertex;
+        v[k] = (vertex[k] & kClippedVertex) != 0 ? &chunk.clipped[i] : &varyings[i];
+      }
+      detail::GouraudPlanes g;
+      detail::MakeGouraudPlanes(t, v, g);
+      if (streaming) {
+        StreamStore(&chunk.gouraud[local], g);
+      } else {
+        chunk.gouraud[local] = g;
+      }
+    }
+  }
   if (streaming) StreamStore(&chunk.tris[local], t);
   if (options.shading == Shading::Flat) {
     if (local == chunk.flat.size()) chunk.flat.emplace_back();
@@ -713,9 +749,29 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   const point4* clip = s.clip.data();
   const bool flat = options.shading == Shading::Flat;
   const uint16_t* slot = chunk.slots.data();
+  // Gouraud's planes read the lit colours of each triangle's vertices, which the vertex stage
+  // wrote on any core: fetch those of a triangle kSetupPrefetch ahead, unless it lies outside
+  // a plane of the frustum (most of a level's do).
+  const Varying* meshVaryings = varyings.data() + w.vertexBase;
+  const uint8_t* outcode = s.outcode.data();
   for (const Segment& segment : chunk.segments) {
     const int32_t material = segment.material;
+    const FrameMaterial& fm = materials[size_t(material)];
+    const bool planes =
+        options.shading == Shading::Gouraud && (fm.lightmap == nullptr || !options.textures);
     for (uint32_t t = segment.first; t < segment.first + segment.count; ++t, slot += 3) {
+      if (planes && t + kSetupPrefetch < segment.first + segment.count) {
+        const uint16_t* ahead = slot + 3 * kSetupPrefetch;
+        if (ahead[0] != kNoSlot && ahead[1] != kNoSlot && ahead[2] != kNoSlot &&
+            (outcode[ahead[0]] & outcode[ahead[1]] & outcode[ahead[2]] & kOutside) == 0) {
+          for (int k = 0; k < 3; ++k) {
+            const char* v = reinterpret_cast<const char*>(
+                meshVaryings + mesh.indices[(size_t(t) + kSetupPrefetch) * 3 + size_t(k)]);
+            __builtin_prefetch(v + offsetof(Varying, diffuse));
+            __builtin_prefetch(v + sizeof(Varying) - 1);
+          }
+        }
+      }
       if (slot[0] == kNoSlot || slot[1] == kNoSlot || slot[2] == kNoSlot) {
         ++chunk.culled;
         continue;
@@ -728,7 +784,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       const uint32_t* idx = mesh.indices.data() + size_t(t) * 3;
       const std::array<uint32_t, 3> index = {w.vertexBase + idx[0], w.vertexBase + idx[1],
                                              w.vertexBase + idx[2]};
-      const int k0 = s.outcode[slot[0]], k1 = s.outcode[slot[1]], k2 = s.outcode[slot[2]];
+      const int k0 = outcode[slot[0]], k1 = outcode[slot[1]], k2 = outcode[slot[2]];
       // Not finite, or outside one of the frustum's planes entirely: nothing to draw.
       if (((k0 | k1 | k2) & kNotFinite) != 0 || (k0 & k1 & k2 & kOutside) != 0) {
         ++chunk.culled;
@@ -850,35 +906,61 @@ inline void RasterLargeSse2(const TriSetup& t, uint32_t id, int x0, int x1, int 
   }
 }
 
-void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options,
+bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options,
                                 SimdLevel level) {
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
   const int tileY1 = std::min(tileY0 + kTileSize, options.height) - 1;
   std::memcpy(s.depth.data(), clearDepth.data(), sizeof(clearDepth));
-  static_assert(kNoTriangle == 0xFFFFFFFFu);
-  std::memset(s.id.data(), 0xFF, sizeof(s.id));
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
-  size_t large = 0;  // large triangles through RasterLargeAvx2 so far
+  if (level != SimdLevel::Scalar && cover == nullptr)  // the SIMD shade pass writes over it
+    std::memcpy(s.color.data(), clearColor.data(), sizeof(clearColor));
+  const bool plainHere = cover == nullptr && DrawsPlainInRaster(options, level);
+  const auto plainShader =
+      options.shading == Shading::Flat ? detail::Shader8::Flat : detail::Shader8::Gouraud;
+  bool deferred = false;  // a triangle left for the shade pass
+  size_t large = 0;       // large triangles through RasterLargeAvx2 so far
+  size_t drawn = 0;
+  const bool gouraud = options.shading == Shading::Gouraud;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
     for (size_t i = 0; i < bin.size(); ++i) {
       const uint32_t local = bin[i];
       // A tile's triangles lie all over the chunk's array (written by the setup stage, out of
-      // the caches by now): fetch a few ahead, both cache lines of each.
+      // the caches by now): fetch a few ahead, both cache lines of each, and Gouraud's planes.
       if (i + kPrefetch < bin.size()) {
-        const char* ahead = reinterpret_cast<const char*>(&chunk.tris[bin[i + kPrefetch]]);
+        const uint32_t ahead = bin[i + kPrefetch];
+        const char* tri = reinterpret_cast<const char*>(&chunk.tris[ahead]);
         static_assert(sizeof(TriSetup) == 128 && alignof(TriSetup) == 64);
-        __builtin_prefetch(ahead);
-        __builtin_prefetch(ahead + 64);
+        __builtin_prefetch(tri);
+        __builtin_prefetch(tri + 64);
+        if (gouraud) {
+          const char* planes = reinterpret_cast<const char*>(&chunk.gouraud[ahead]);
+          __builtin_prefetch(planes);
+          __builtin_prefetch(planes + sizeof(detail::GouraudPlanes) - 1);
+        }
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max<int>(t.minX, tileX0), x1 = std::min<int>(t.maxX, tileX1);
       const int y0 = std::max<int>(t.minY, tileY0), y1 = std::min<int>(t.maxY, tileY1);
       const FrameMaterial& material = materials[size_t(t.material)];
+      if (plainHere && material.plain) {
+        // Only where an earlier triangle awaits the shade pass do its ids need clearing.
+        drawn +=
+            detail::DrawPlainAvx2(plainShader, t, material, x0, x1, y0, y1, tileX0, tileY0,
+                                  s.depth.data(), s.color.data(), deferred ? s.id.data() : nullptr,
+                                  gouraud ? &chunk.gouraud[local] : nullptr,
+                                  options.shading == Shading::Flat ? &chunk.flat[local] : nullptr);
+        continue;
+      }
+      if (!deferred) {  // the ids matter from the first triangle for the shade pass on
+        static_assert(kNoTriangle == 0xFFFFFFFFu);
+        std::memset(s.id.data(), 0xFF, sizeof(s.id));
+        deferred = true;
+      }
       if (level >= SimdLevel::AVX2 && cover == nullptr) {
         const FrameMaterial* cut = material.alphaTest ? &material : nullptr;
         if (t.small) {
@@ -933,6 +1015,8 @@ void Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       }
     }
   }
+  s.shaded += drawn;
+  return deferred;
 }
 
 template <class Shader>
@@ -966,7 +1050,8 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
         const Chunk& chunk = chunks[id >> 16];
         const TriSetup& t = chunk.tris[id & 0xFFFFu];
         f.Begin(t, materials[size_t(t.material)]);
-        if constexpr (std::is_same_v<Shader, detail::GouraudShader>) f.BeginGouraud();
+        if constexpr (std::is_same_v<Shader, detail::GouraudShader>)
+          f.BeginGouraud(chunk.gouraud[id & 0xFFFFu]);
         f.flat = options.shading == Shading::Flat ? &chunk.flat[id & 0xFFFFu] : nullptr;
       }
       f.At(x, y);
@@ -982,18 +1067,18 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
 // colour buffer, which starts as the background. Each pixel is shaded once, by its owner.
 template <class Shader>
 void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& options,
-                                   SimdLevel level, Image& out, ImageF* depth) {
+                                   SimdLevel level, bool deferred, Image& out, ImageF* depth) {
   using Shader4 = typename detail::Simd<Shader>::type;
   const Shader shader;
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
   const int tileY1 = std::min(tileY0 + kTileSize, options.height);
-  std::memcpy(s.color.data(), clearColor.data(), sizeof(clearColor));
+  const bool plainDrawn = DrawsPlainInRaster(options, level);
   detail::Fragment4 q;
   size_t shaded = 0;
   size_t large = 0;  // as RasterTile counts them
-  for (size_t c = 0; c < chunkCount; ++c) {
+  for (size_t c = 0; c < (deferred ? chunkCount : 0); ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
     for (size_t b = 0; b < bin.size(); ++b) {
@@ -1009,6 +1094,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
         }
       }
       const TriSetup& t = chunk.tris[local];
+      if (plainDrawn && materials[size_t(t.material)].plain) continue;  // drawn already
       const uint32_t id = (uint32_t(c) << 16) | local;
       const LitColor* flat = options.shading == Shading::Flat ? &chunk.flat[local] : nullptr;
       const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
@@ -1027,9 +1113,11 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
         // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
         const int left = std::max<int>(t.minX, tileX0) - tileX0;
         const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
+        const detail::GouraudPlanes* planes =
+            kind == detail::Shader8::Gouraud ? &chunk.gouraud[local] : nullptr;
         shaded += detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start,
                                             gx1, y0, y1, tileX0, tileY0, s.id.data(),
-                                            s.color.data(), spans, flat);
+                                            s.color.data(), spans, planes, flat);
         continue;
       }
       bool begun = false;
@@ -1043,7 +1131,8 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           if (active == 0) continue;
           if (!begun) {
             q.f.Begin(t, materials[size_t(t.material)]);
-            if constexpr (std::is_same_v<Shader, detail::GouraudShader>) q.f.BeginGouraud();
+            if constexpr (std::is_same_v<Shader, detail::GouraudShader>)
+              q.f.BeginGouraud(chunk.gouraud[local]);
             q.f.flat = flat;
             begun = true;
           }
@@ -1133,11 +1222,11 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
       if (im.FillEmptyTile(tile, o, out, depth)) return;
-      im.RasterTile(tile, worker, o, level);
+      const bool deferred = im.RasterTile(tile, worker, o, level);
       if (level == SimdLevel::Scalar) {
         im.ShadeTile<S>(tile, worker, o, out, depth);
       } else {
-        im.ShadeTileSimd<S>(tile, worker, o, level, out, depth);
+        im.ShadeTileSimd<S>(tile, worker, o, level, deferred, out, depth);
       }
     });
   };

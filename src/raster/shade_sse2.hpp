@@ -284,7 +284,7 @@ struct GouraudShader4 {
   __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
                                                        int active) {
     auto at = [&](int lane) {  // Fragment::GouraudAt
-      const float(&g)[3][8] = q.f.gouraud;
+      const float(*g)[8] = q.f.gouraud;
       return _mm_mul_ps(q.PlaneAt(g[0][lane], g[1][lane], g[2][lane]), q.invW);
     };
     const Color4x4 d{at(0), at(1), at(2), at(3)};

@@ -40,11 +40,10 @@ struct Fragment {
   float invW;        // 1 / W: the pixel's w
   float wPlane[3];   // the plane of 1/w over the screen (Plane)
   float dWdx, dWdy;  // its screen gradients, as the texture footprints use them
-  // Gouraud (BeginGouraud): the planes (Plane's p[0], p[1], p[2] as rows) of diffuse r, g, b, a
-  // in lanes 0 to 3 and specular r, g, b in lanes 5 to 7 (lane 4 repeats alpha).
-  alignas(16) float gouraud[3][8];
-  bool opaque;             // BeginGouraud: every vertex's diffuse alpha is 1
-  bool noSpecular;         // BeginGouraud: no vertex has a specular colour (its planes are 0)
+  // Gouraud (BeginGouraud): the triangle's colour planes (GouraudPlanes::p) and its flags.
+  const float (*gouraud)[8];
+  bool opaque;             // every vertex's diffuse alpha is 1
+  bool noSpecular;         // no vertex has a specular colour (its planes are 0)
   float dLdx[3], dLdy[3];  // gradients of the screen-space barycentrics
   float uvGrad[2][4];      // per UV set: d(u/w)/dx, d(u/w)/dy, d(v/w)/dx, d(v/w)/dy
   // Per UV set: its texture (set 0: the diffuse one, set 1: the lightmap) is magnified at every
@@ -138,41 +137,11 @@ struct Fragment {
       fine[set] = rho2 * 1.02f <= 1.0f / 64.0f;
     }
   }
-  // Gouraud's colour planes (after Begin), four channels at a time with Plane's operations.
-  // Interpolated as planes of c/w, a pixel's colour takes one product per channel, where mixing
-  // by the barycentrics took three.
-  void BeginGouraud() {
-    static_assert(sizeof(color4) == 16 && sizeof(color3) == 12 &&
-                  offsetof(Varying, specular) == offsetof(Varying, diffuse) + 16);
-    const TriSetup& t = *tri;
-    const __m128 i0 = _mm_set1_ps(t.invW[0]), i1 = _mm_set1_ps(t.invW[1]),
-                 i2 = _mm_set1_ps(t.invW[2]);
-    int ones = 0xF, zeros = 0xF;
-    for (int half = 0; half < 2; ++half) {
-      // From diffuse.r, then from diffuse.a: (a, specular r, g, b).
-      const size_t at = offsetof(Varying, diffuse) + (half == 0 ? 0 : 12);
-      __m128 c[3];
-      for (int k = 0; k < 3; ++k) {
-        c[k] = _mm_loadu_ps(
-            reinterpret_cast<const float*>(reinterpret_cast<const char*>(&t.V(k)) + at));
-        ones &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_set1_ps(1.0f)));
-        zeros &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_setzero_ps()));
-      }
-      if (half == 0) {
-        opaque = (ones & 8) != 0;
-        zeros = 0xF;
-      } else {
-        noSpecular = (zeros & 0xE) == 0xE;
-      }
-      const __m128 q0 = _mm_mul_ps(c[0], i0);
-      const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c[1], i1), q0);
-      const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c[2], i2), q0);
-      _mm_store_ps(gouraud[0] + 4 * half, q0);
-      _mm_store_ps(gouraud[1] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), k1),
-                                                     _mm_mul_ps(_mm_set1_ps(t.bA[1]), k2)));
-      _mm_store_ps(gouraud[2] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bB[0]), k1),
-                                                     _mm_mul_ps(_mm_set1_ps(t.bB[1]), k2)));
-    }
+  // Gouraud's colour planes (after Begin), as the setup made them.
+  void BeginGouraud(const GouraudPlanes& g) {
+    gouraud = g.p;
+    opaque = tri->opaque;
+    noSpecular = tri->noSpecular;
   }
   // Channel `lane` of Gouraud's colour at the pixel (after At).
   float GouraudAt(int lane) const {
@@ -212,6 +181,42 @@ struct Fragment {
   }
   color4 Sample(const Texture& tex, int set) const { return Image::Unpack(SampleBytes(tex, set)); }
 };
+
+// The setup's half of Gouraud: the colour planes of triangle `t` from its vertices' lit colours,
+// four channels at a time with Fragment::Plane's operations, and its opaque and no-specular
+// flags. Interpolated as planes of c/w, a pixel's colour takes one product per channel, where
+// mixing by the barycentrics took three.
+inline void MakeGouraudPlanes(TriSetup& t, const Varying* const v[3], GouraudPlanes& g) {
+  static_assert(sizeof(color4) == 16 && sizeof(color3) == 12 &&
+                offsetof(Varying, specular) == offsetof(Varying, diffuse) + 16);
+  const __m128 i0 = _mm_set1_ps(t.invW[0]), i1 = _mm_set1_ps(t.invW[1]),
+               i2 = _mm_set1_ps(t.invW[2]);
+  int ones = 0xF, zeros = 0xF;
+  for (int half = 0; half < 2; ++half) {
+    // From diffuse.r, then from diffuse.a: (a, specular r, g, b).
+    const size_t at = offsetof(Varying, diffuse) + (half == 0 ? 0 : 12);
+    __m128 c[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = _mm_loadu_ps(reinterpret_cast<const float*>(reinterpret_cast<const char*>(v[k]) + at));
+      ones &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_set1_ps(1.0f)));
+      zeros &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_setzero_ps()));
+    }
+    if (half == 0) {
+      t.opaque = (ones & 8) != 0;
+      zeros = 0xF;
+    } else {
+      t.noSpecular = (zeros & 0xE) == 0xE;
+    }
+    const __m128 q0 = _mm_mul_ps(c[0], i0);
+    const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c[1], i1), q0);
+    const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c[2], i2), q0);
+    _mm_store_ps(g.p[0] + 4 * half, q0);
+    _mm_store_ps(g.p[1] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), k1),
+                                               _mm_mul_ps(_mm_set1_ps(t.bA[1]), k2)));
+    _mm_store_ps(g.p[2] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bB[0]), k1),
+                                               _mm_mul_ps(_mm_set1_ps(t.bB[1]), k2)));
+  }
+}
 
 // The colour of a lit fragment after texturing.
 __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const ShadeEnv& env,

@@ -460,7 +460,7 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
 // Fragment::GouraudAt across the lanes, at their offsets dx and dy and their w.
 GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane, __m256 dx, __m256 dy,
                                      __m256 invW) {
-  const float(&g)[3][8] = q.f.gouraud;
+  const float(*g)[8] = q.f.gouraud;
   return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
 }
 GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane) {
@@ -481,9 +481,9 @@ GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
   return Surface8<kTextured>(q, d, s, active);
 }
 
-// What a triangle's pixels are made of: a lightmapped material, one with a diffuse texture, or
-// neither.
-enum class SurfaceKind { Baked, Textured, Plain };
+// What the shade pass's triangles are made of: a lightmapped material, or one with a diffuse
+// texture (plain ones, with neither, DrawPlainAvx2 draws in the raster pass).
+enum class SurfaceKind { Baked, Textured };
 
 // ----------------------------------------------------------------------------------------------
 // Rasterization (RasterSmallSse2 / RasterLargeSse2 / DepthTest4, eight lanes)
@@ -658,101 +658,12 @@ GIMBAL_AVX2 void RasterLargeAvx2(const TriSetup& t, uint32_t id, int x0, int x1,
 
 namespace {
 
-// A small triangle of a plain surface (no texture), in blocks of 4 x 2 pixels instead of rows of
-// 8: over the bunny's triangles that takes a fifth fewer groups to cover their pixels. Lanes 0
-// to 3 are row y, 4 to 7 row y + 1; each lane repeats the scalar reference's operations
-// (Fragment::PlaneAt, GouraudAt) at its own pixel. Blocks start at the box's left edge and row
-// y0, shifted left and up where they would leave the tile.
-template <Shader8 kShader>
-GIMBAL_AVX2 size_t ShadeBlocks(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx1,
-                               int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                               uint32_t* color, const LitColor* flat) {
-  const int left = std::max<int>(t.minX, tileX0) - tileX0;
-  const int bx0 = std::min(left, kTileSize - 4 * ((gx1 - left) / 4 + 1));
-  const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
-  const int by0 = (ly1 - ly0) % 2 == 0 && ly1 == kTileSize - 1 ? ly0 - 1 : ly0;
-  const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
-  // The first block's pixel centres' dx (x = tileX0 + bx0 + lane % 4), stepped by 4: exact, as
-  // the scalar one is (pixel centres minus refX, which has 8 fractional bits, within 2^16).
-  const __m256 dx0 = _mm256_sub_ps(
-      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0 + bx0),
-                                                        _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3))),
-                    _mm256_set1_ps(0.5f)),
-      _mm256_set1_ps(t.refX));
-  Fragment8 q;
-  bool begun = false;
-  __m256i packed = _mm256_setzero_si256();  // flat: one colour for the whole triangle
-  __m256 wA = _mm256_setzero_ps(), rA = wA, gA = wA, bA = wA;  // the planes' p[1], Gouraud
-  size_t shaded = 0;
-  for (int by = by0; by <= ly1; by += 2) {
-    const uint32_t* rowIds = ids + size_t(by) * kTileSize;
-    uint32_t* rowColor = color + size_t(by) * kTileSize;
-    // The pixel centres' dy in each half, as the scalar At computes it row by row.
-    const float dyA = (float(tileY0 + by) + 0.5f) - t.refY;
-    const float dyB = (float(tileY0 + by + 1) + 0.5f) - t.refY;
-    const __m256 dy = _mm256_setr_m128(_mm_set1_ps(dyA), _mm_set1_ps(dyB));
-    __m256 wRow = wA, rRow = wA, gRow = wA, bRow = wA;
-    bool rowBegun = false;
-    __m256 dx = dx0;
-    for (int bx = bx0; bx <= gx1; bx += 4, dx = _mm256_add_ps(dx, _mm256_set1_ps(4.0f))) {
-      const __m256i blockIds = _mm256_setr_m128i(
-          _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowIds + bx)),
-          _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowIds + kTileSize + bx)));
-      const __m256i hit = _mm256_cmpeq_epi32(blockIds, id8);
-      const int active = Mask(hit);
-      if (active == 0) continue;
-      if (!begun) {
-        Begin8(q, t, m, float(tileX0 + left) + 0.5f, float(y0) + 0.5f, float(tileX0 + gx1) + 0.5f,
-               float(y1) + 0.5f);
-        q.f.flat = flat;
-        if constexpr (kShader == Shader8::Flat) packed = ShadeFlat8<false>(q, active);
-        if constexpr (kShader == Shader8::Gouraud) {
-          q.f.BeginGouraud();
-          wA = _mm256_set1_ps(q.f.wPlane[1]);
-          rA = _mm256_set1_ps(q.f.gouraud[1][0]);
-          gA = _mm256_set1_ps(q.f.gouraud[1][1]);
-          bA = _mm256_set1_ps(q.f.gouraud[1][2]);
-        }
-        begun = true;
-      }
-      if constexpr (kShader == Shader8::Gouraud) {
-        if (!rowBegun) {  // the planes' p[0] + p[2] dy for this pair of rows
-          wRow = RowPlane(q.f.wPlane[0], q.f.wPlane[2], dy);
-          rRow = RowPlane(q.f.gouraud[0][0], q.f.gouraud[2][0], dy);
-          gRow = RowPlane(q.f.gouraud[0][1], q.f.gouraud[2][1], dy);
-          bRow = RowPlane(q.f.gouraud[0][2], q.f.gouraud[2][2], dy);
-          rowBegun = true;
-        }
-        const __m256 invW =
-            _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(wRow, _mm256_mul_ps(wA, dx)));
-        __m256 r = _mm256_mul_ps(_mm256_add_ps(rRow, _mm256_mul_ps(rA, dx)), invW);
-        __m256 g = _mm256_mul_ps(_mm256_add_ps(gRow, _mm256_mul_ps(gA, dx)), invW);
-        __m256 b = _mm256_mul_ps(_mm256_add_ps(bRow, _mm256_mul_ps(bA, dx)), invW);
-        if (!q.f.noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
-          r = _mm256_add_ps(r, GouraudAt8(q, 5, dx, dy, invW));
-          g = _mm256_add_ps(g, GouraudAt8(q, 6, dx, dy, invW));
-          b = _mm256_add_ps(b, GouraudAt8(q, 7, dx, dy, invW));
-        }
-        const __m256 a = q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3, dx, dy, invW);
-        packed = PackPixels8({r, g, b, a});
-      }
-      auto* lo = reinterpret_cast<__m128i*>(rowColor + bx);
-      auto* hi = reinterpret_cast<__m128i*>(rowColor + kTileSize + bx);
-      const __m256i out = _mm256_blendv_epi8(
-          _mm256_setr_m128i(_mm_loadu_si128(lo), _mm_loadu_si128(hi)), packed, hit);
-      _mm_storeu_si128(lo, _mm256_castsi256_si128(out));
-      _mm_storeu_si128(hi, _mm256_extracti128_si256(out, 1));
-      shaded += size_t(std::popcount(unsigned(active)));
-    }
-  }
-  return shaded;
-}
-
 // ShadeTriangleAvx2's loop for one shader and kind of surface.
 template <Shader8 kShader, SurfaceKind kKind>
 GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
                              int gx1, int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                             uint32_t* color, const RowSpans* spans, const LitColor* flat) {
+                             uint32_t* color, const RowSpans* spans, const GouraudPlanes* planes,
+                             const LitColor* flat) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   Fragment8 q;
   bool begun = false;
@@ -770,24 +681,18 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
         Begin8(q, t, m, float(std::max<int>(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
                float(tileX0 + gx1) + 0.5f, float(y1) + 0.5f);
         q.f.flat = flat;
-        if constexpr (kShader == Shader8::Gouraud && kKind != SurfaceKind::Baked)
-          q.f.BeginGouraud();
+        if constexpr (kShader == Shader8::Gouraud && kKind == SurfaceKind::Textured)
+          q.f.BeginGouraud(*planes);
         begun = true;
       }
-      constexpr bool kTextured = kKind == SurfaceKind::Textured;
-      // Plain surfaces need no barycentrics: Gouraud's planes only w, flat nothing at all.
-      if constexpr (kKind != SurfaceKind::Plain) {
-        At(q, tileX0 + gx, y);
-      } else if constexpr (kShader == Shader8::Gouraud) {
-        AtW(q, tileX0 + gx, y);
-      }
+      At(q, tileX0 + gx, y);
       __m256i packed;
       if constexpr (kKind == SurfaceKind::Baked) {
         packed = Lightmapped8(q, active);
       } else if constexpr (kShader == Shader8::Flat) {
-        packed = ShadeFlat8<kTextured>(q, active);
+        packed = ShadeFlat8<true>(q, active);
       } else {
-        packed = ShadeGouraud8<kTextured>(q, active);
+        packed = ShadeGouraud8<true>(q, active);
       }
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
@@ -797,32 +702,259 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
   return shaded;
 }
 
+// ----------------------------------------------------------------------------------------------
+// Plain triangles drawn in one pass (DrawPlainAvx2)
+
+// A plain triangle's shading across the lanes: flat's one colour, or Gouraud's planes with each
+// one's p[1] held across the lanes and its row sum p[0] + p[2] dy taken once per row (Row).
+template <Shader8 kShader>
+struct PlainShade8 {
+  Fragment8 q;
+  const GouraudPlanes* planes;
+  __m256i flat;
+  __m256 a[4], row[4];  // w, r, g, b
+
+  // After q.f.flat (flat shading's colour) or `planes` (Gouraud's) is set.
+  GIMBAL_AVX2 void Begin(const TriSetup& t, const FrameMaterial& m) {
+    q.f.Begin(t, m);
+    if constexpr (kShader == Shader8::Flat) {
+      flat = ShadeFlat8<false>(q, 0xFF);
+    } else {
+      q.f.BeginGouraud(*planes);
+      a[0] = _mm256_set1_ps(q.f.wPlane[1]);
+      for (int c = 0; c < 3; ++c) a[c + 1] = _mm256_set1_ps(q.f.gouraud[1][c]);
+    }
+  }
+  GIMBAL_AVX2 void Row(__m256 dy) {
+    if constexpr (kShader == Shader8::Gouraud) {
+      row[0] = RowPlane(q.f.wPlane[0], q.f.wPlane[2], dy);
+      for (int c = 0; c < 3; ++c) row[c + 1] = RowPlane(q.f.gouraud[0][c], q.f.gouraud[2][c], dy);
+    }
+  }
+  // ShadeGouraud8's bytes (PlaneAt8 in two steps), at offsets dx and dy after Row(dy).
+  GIMBAL_AVX2 __m256i At(__m256 dx, __m256 dy) const {
+    if constexpr (kShader == Shader8::Flat) return flat;
+    const __m256 invW =
+        _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(row[0], _mm256_mul_ps(a[0], dx)));
+    __m256 c[3];
+    for (int k = 0; k < 3; ++k)
+      c[k] = _mm256_mul_ps(_mm256_add_ps(row[k + 1], _mm256_mul_ps(a[k + 1], dx)), invW);
+    if (!q.f.noSpecular)  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
+      for (int k = 0; k < 3; ++k) c[k] = _mm256_add_ps(c[k], GouraudAt8(q, 5 + k, dx, dy, invW));
+    const __m256 alpha = q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3, dx, dy, invW);
+    return PackPixels8({c[0], c[1], c[2], alpha});
+  }
+};
+
+// The depth test of eight pixels (DepthGroup's operations) whose depth planes' row sums are
+// `zRow` and offsets from refX `dx`, the covered lanes `inside`: the lanes that pass, with
+// their new depth stored through `lo` and `hi` (one pointer for a row of eight, or each row of
+// a 4 x 2 block's half).
+GIMBAL_AVX2 inline __m256i DepthPass(__m256i inside, __m256 zRow, __m256 zA, __m256 dx, float* lo,
+                                     float* hi) {
+  const __m256 z =
+      _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(zRow, _mm256_mul_ps(zA, dx)), _mm256_setzero_ps()),
+                    _mm256_set1_ps(1.0f));
+  const __m256 old = _mm256_setr_m128(_mm_loadu_ps(lo), _mm_loadu_ps(hi));
+  const __m256i pass =
+      _mm256_and_si256(inside, _mm256_castps_si256(_mm256_cmp_ps(z, old, _CMP_LE_OQ)));
+  if (Mask(pass) != 0) {
+    const __m256 out = _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass));
+    _mm_storeu_ps(lo, _mm256_castps256_ps128(out));
+    _mm_storeu_ps(hi, _mm256_extractf128_ps(out, 1));
+  }
+  return pass;
+}
+
+// Writes `packed` to the lanes `pass` of the colour (and, with kIds, kNoTriangle to their ids)
+// through `lo` and `hi`, the two halves' addresses.
+template <bool kIds>
+GIMBAL_AVX2 inline void StorePass(__m256i pass, __m256i packed, uint32_t* lo, uint32_t* hi,
+                                  uint32_t* idLo, uint32_t* idHi) {
+  auto* l = reinterpret_cast<__m128i*>(lo);
+  auto* h = reinterpret_cast<__m128i*>(hi);
+  const __m256i out =
+      _mm256_blendv_epi8(_mm256_setr_m128i(_mm_loadu_si128(l), _mm_loadu_si128(h)), packed, pass);
+  _mm_storeu_si128(l, _mm256_castsi256_si128(out));
+  _mm_storeu_si128(h, _mm256_extracti128_si256(out, 1));
+  if constexpr (kIds) {
+    auto* il = reinterpret_cast<__m128i*>(idLo);
+    auto* ih = reinterpret_cast<__m128i*>(idHi);
+    const __m256i ids = _mm256_or_si256(_mm256_setr_m128i(_mm_loadu_si128(il), _mm_loadu_si128(ih)),
+                                        pass);  // pass: all ones
+    _mm_storeu_si128(il, _mm256_castsi256_si128(ids));
+    _mm_storeu_si128(ih, _mm256_extracti128_si256(ids, 1));
+  }
+}
+
+// A small plain triangle in blocks of 4 x 2 pixels: over the bunny's triangles that takes a
+// fifth fewer groups than rows of 8. Lanes 0 to 3 are row by, 4 to 7 row by + 1. Blocks start
+// at the box's left edge and first row, shifted left and up where they would leave the tile;
+// the pixels that shift adds lie outside the triangle's box (a box the tile cuts is never
+// shifted on that side), where some edge function is negative, so the edges alone decide
+// coverage. Every value there fits in int32 (TriSetup::small allows 7 pixels beyond the box).
+template <Shader8 kShader, bool kIds>
+GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t,
+                                   const FrameMaterial& m, int x0, int x1, int y0, int y1,
+                                   int tileX0, int tileY0, float* depth, uint32_t* color,
+                                   uint32_t* ids) {
+  const int left = x0 - tileX0, right = x1 - tileX0;
+  const int bx0 = std::min(left, kTileSize - 4 * ((right - left) / 4 + 1));
+  const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
+  const int by0 = (ly1 - ly0) % 2 == 0 && ly1 == kTileSize - 1 ? ly0 - 1 : ly0;
+  // Edge values at the first block's pixels, stepped 4 pixels along and 2 rows down.
+  const int64_t sx = int64_t(tileX0 + bx0) * kSubPixel + kSubPixel / 2;
+  const int64_t sy = int64_t(tileY0 + by0) * kSubPixel + kSubPixel / 2;
+  const __m256i laneX = _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3);
+  const __m256i laneY = _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1);
+  __m256i r[3], stepX[3], stepY[3];
+  for (int k = 0; k < 3; ++k) {
+    const __m256i a = _mm256_set1_epi32(t.a[k] * kSubPixel),
+                  b = _mm256_set1_epi32(t.b[k] * kSubPixel);
+    r[k] = _mm256_add_epi32(
+        _mm256_set1_epi32(static_cast<int32_t>(t.a[k] * sx + t.b[k] * sy + t.c[k])),
+        _mm256_add_epi32(_mm256_mullo_epi32(laneX, a), _mm256_mullo_epi32(laneY, b)));
+    stepX[k] = _mm256_slli_epi32(a, 2);
+    stepY[k] = _mm256_slli_epi32(b, 1);
+  }
+  // The first block's pixel centres' dx (x = tileX0 + bx0 + lane % 4), stepped by 4: exact, as
+  // the scalar one is (pixel centres minus refX, which has 8 fractional bits, within 2^16).
+  const __m256 dx0 = _mm256_sub_ps(
+      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0 + bx0), laneX)),
+                    _mm256_set1_ps(0.5f)),
+      _mm256_set1_ps(t.refX));
+  const __m256 zA = _mm256_set1_ps(t.zA);
+  bool begun = false;
+  size_t drawn = 0;
+  for (int by = by0; by <= ly1; by += 2) {
+    __m256i e0 = r[0], e1 = r[1], e2 = r[2];
+    for (int k = 0; k < 3; ++k) r[k] = _mm256_add_epi32(r[k], stepY[k]);
+    // The pixel centres' dy in each half, as the scalar At computes it row by row.
+    const float dyA = (float(tileY0 + by) + 0.5f) - t.refY;
+    const float dyB = (float(tileY0 + by + 1) + 0.5f) - t.refY;
+    const __m256 dy = _mm256_setr_m128(_mm_set1_ps(dyA), _mm_set1_ps(dyB));
+    const __m256 zRow =
+        _mm256_setr_m128(_mm_set1_ps(t.z0 + t.zB * dyA), _mm_set1_ps(t.z0 + t.zB * dyB));
+    const size_t at = size_t(by) * kTileSize;
+    bool rowBegun = false;
+    __m256 dx = dx0;
+    for (int bx = bx0; bx <= right; bx += 4, dx = _mm256_add_ps(dx, _mm256_set1_ps(4.0f))) {
+      const __m256i e = _mm256_or_si256(_mm256_or_si256(e0, e1), e2);
+      e0 = _mm256_add_epi32(e0, stepX[0]);
+      e1 = _mm256_add_epi32(e1, stepX[1]);
+      e2 = _mm256_add_epi32(e2, stepX[2]);
+      if (Mask(e) == 0xFF) continue;  // no pixel covered
+      const size_t p = at + size_t(bx);
+      const __m256i inside = _mm256_xor_si256(_mm256_srai_epi32(e, 31), _mm256_set1_epi32(-1));
+      const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + kTileSize);
+      const int active = Mask(pass);
+      if (active == 0) continue;
+      if (!begun) {
+        s.Begin(t, m);
+        begun = true;
+      }
+      if (!rowBegun) {
+        s.Row(dy);
+        rowBegun = true;
+      }
+      StorePass<kIds>(pass, s.At(dx, dy), color + p, color + p + kTileSize, ids + p,
+                      ids + p + kTileSize);
+      drawn += size_t(std::popcount(unsigned(active)));
+    }
+  }
+  return drawn;
+}
+
+// A large plain triangle row by row, over each row's exact span (SpanOfRow) in groups of eight
+// from a multiple of 8.
+template <Shader8 kShader, bool kIds>
+GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, const FrameMaterial& m,
+                                 int x0, int x1, int y0, int y1, int tileX0, int tileY0,
+                                 float* depth, uint32_t* color, uint32_t* ids) {
+  const __m256 zA = _mm256_set1_ps(t.zA);
+  const __m256 lanePx =
+      _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0), Lanes8())),
+                    _mm256_set1_ps(0.5f));
+  bool begun = false;
+  size_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    int lo = 0, hi = 0;
+    if (!SpanOfRow(t, y, x0, x1, lo, hi)) continue;
+    const float dyRow = (float(y) + 0.5f) - t.refY;
+    const __m256 dy = _mm256_set1_ps(dyRow), zRow = _mm256_set1_ps(t.z0 + t.zB * dyRow);
+    const size_t row = size_t(y - tileY0) * kTileSize;
+    const int l = lo - tileX0, h = hi - tileX0;
+    const __m256i loV = _mm256_set1_epi32(l - 1), hiV = _mm256_set1_epi32(h + 1);
+    bool rowBegun = false;
+    for (int gx = l & ~7; gx <= h; gx += 8) {
+      const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
+      const __m256i inside =
+          _mm256_and_si256(_mm256_cmpgt_epi32(gxs, loV), _mm256_cmpgt_epi32(hiV, gxs));
+      // Pixel centres tileX0 + gx + lane + 1/2 (exact), less refX: exact as well.
+      const __m256 dx =
+          _mm256_sub_ps(_mm256_add_ps(lanePx, _mm256_set1_ps(float(gx))), _mm256_set1_ps(t.refX));
+      const size_t p = row + size_t(gx);
+      const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + 4);
+      const int active = Mask(pass);
+      if (active == 0) continue;
+      if (!begun) {
+        s.Begin(t, m);
+        begun = true;
+      }
+      if (!rowBegun) {
+        s.Row(dy);
+        rowBegun = true;
+      }
+      StorePass<kIds>(pass, s.At(dx, dy), color + p, color + p + 4, ids + p, ids + p + 4);
+      drawn += size_t(std::popcount(unsigned(active)));
+    }
+  }
+  return drawn;
+}
+
+template <Shader8 kShader, bool kIds>
+GIMBAL_AVX2 size_t DrawPlain(const TriSetup& t, const FrameMaterial& m, int x0, int x1, int y0,
+                             int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
+                             uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat) {
+  PlainShade8<kShader> s;
+  s.q.f.flat = flat;
+  s.planes = planes;
+  return t.small ? DrawPlainBlocks<kShader, kIds>(s, t, m, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                  color, ids)
+                 : DrawPlainRows<kShader, kIds>(s, t, m, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                color, ids);
+}
+
 }  // namespace
 
 GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
                                      const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
                                      int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                                     uint32_t* color, const RowSpans* spans, const LitColor* flat) {
+                                     uint32_t* color, const RowSpans* spans,
+                                     const GouraudPlanes* planes, const LitColor* flat) {
   if (m.lightmap != nullptr && env.textures)
     return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
-                                                           tileY0, ids, color, spans, flat);
-  const bool textured = m.texture != nullptr && env.textures;
-  if (!textured && spans == nullptr) {
-    return shader == Shader8::Flat
-               ? ShadeBlocks<Shader8::Flat>(t, id, m, gx1, y0, y1, tileX0, tileY0, ids, color, flat)
-               : ShadeBlocks<Shader8::Gouraud>(t, id, m, gx1, y0, y1, tileX0, tileY0, ids, color,
-                                               flat);
-  }
-  if (shader == Shader8::Flat) {
-    return textured ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
-                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat)
-                    : ShadeRows<Shader8::Flat, SurfaceKind::Plain>(
-                          t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat);
-  }
-  return textured ? ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(
-                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat)
-                  : ShadeRows<Shader8::Gouraud, SurfaceKind::Plain>(
-                        t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, flat);
+                                                           tileY0, ids, color, spans, planes, flat);
+  return shader == Shader8::Flat
+             ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
+                   t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, planes, flat)
+             : ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(
+                   t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, planes, flat);
+}
+
+GIMBAL_AVX2 size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, const FrameMaterial& m, int x0,
+                                 int x1, int y0, int y1, int tileX0, int tileY0, float* depth,
+                                 uint32_t* color, uint32_t* ids, const GouraudPlanes* planes,
+                                 const LitColor* flat) {
+  if (shader == Shader8::Flat)
+    return ids != nullptr ? DrawPlain<Shader8::Flat, true>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+                                                           depth, color, ids, planes, flat)
+                          : DrawPlain<Shader8::Flat, false>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+                                                            depth, color, ids, planes, flat);
+  return ids != nullptr ? DrawPlain<Shader8::Gouraud, true>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+                                                            depth, color, ids, planes, flat)
+                        : DrawPlain<Shader8::Gouraud, false>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+                                                             depth, color, ids, planes, flat);
 }
 
 }  // namespace gimbal::detail

@@ -43,10 +43,21 @@ enum class Shader8 { Flat, Gouraud };
 // Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] that the
 // visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many. Groups
 // start at gx0 (GroupStart or a multiple of 8) and stay inside the row; with `spans` (a large
-// triangle's), only those of each row's span, from a multiple of 8.
+// triangle's), only those of each row's span, from a multiple of 8. For textured and
+// lightmapped materials: plain ones are drawn by DrawPlainAvx2 instead. `planes`: Gouraud's,
+// `flat`: flat shading's colour (each null otherwise).
 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
                          int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans,
-                         const LitColor* flat);
+                         const GouraudPlanes* planes, const LitColor* flat);
+
+// Draws a plain triangle (FrameMaterial::plain) in one pass, without the visibility buffer:
+// the covered pixels of [x0, x1] x [y0, y1] that pass the depth test take its depth and its
+// colour in `color`, shaded as ShadeTriangleAvx2 would (the scalar reference's bytes). With
+// `ids`, their ids become kNoTriangle: no triangle the shade pass draws owns them any more.
+// Returns how many pixels it drew.
+size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, const FrameMaterial& m, int x0, int x1,
+                     int y0, int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
+                     uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat);
 
 }  // namespace gimbal::detail

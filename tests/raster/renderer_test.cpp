@@ -742,6 +742,64 @@ TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes)
   }
 }
 
+TEST(Renderer, PlainTrianglesDrawnWholeAndTexturedOnesTakePixelsFromEachOtherEitherWay) {
+  // Five tilted quads crossing one another, drawn plain, textured, plain, cut-out, plain: each
+  // lies nearer than the others in some pixels and farther in others. So pixels pass both ways
+  // between the plain triangles the AVX2 raster pass draws whole and the triangles it leaves to
+  // the shade pass, within tiles that hold both kinds, and every path must give the scalar
+  // reference's bytes.
+  Texture t;
+  t.levels.resize(1);
+  t.levels[0].width = t.levels[0].height = 8;
+  for (uint32_t i = 0; i < 64; ++i)  // every third texel transparent: a cut-out's holes
+    t.levels[0].texels.push_back((i % 3 == 0 ? 0x10000000u : 0xFF000000u) | (i * 0x0B0503u));
+  t.BuildMips();
+  Scene s;
+  s.textures.push_back(t);
+  Material plain, textured, cut;
+  plain.diffuse = color4(0.2f, 0.7f, 0.4f, 1);
+  plain.specular = color4(0.8f, 0.8f, 0.8f, 1);
+  plain.power = 8.0f;
+  textured = plain;
+  textured.diffuseTexture = 0;
+  cut = textured;
+  cut.alphaTest = true;
+  s.materials = {plain, textured, cut};
+  const int kinds[5] = {0, 1, 0, 2, 0};
+  for (int q = 0; q < 5; ++q) {
+    s.meshes.push_back(Plane(5, 4, 7, 6, kinds[q]));
+    const float turn = 0.35f * float(q - 2);
+    s.instances.push_back(
+        {q, matrix4::XRot(-kPi / 2.0f) * matrix4::YRot(turn) * matrix4::ZRot(0.2f * turn) *
+                matrix4::Translation(point3(0.3f * float(q - 2), 0, 5))});
+  }
+  Light light;
+  light.type = LightType::Point;
+  light.position = point3(-1.0f, 1.0f, 1.0f);
+  s.lights.push_back(light);
+  s.ambient = color4(0.1f, 0.1f, 0.1f, 1);
+  for (Shading sh : {Shading::Gouraud, Shading::Flat}) {
+    RenderOptions o = Options(sh, 2);
+    o.cull = CullMode::None;
+    o.width = 203;
+    o.height = 141;
+    const View v = MakeView(FrontCamera(), o.width, o.height);
+    Image scalar;
+    ImageF depthScalar;
+    o.simd = SimdLevel::Scalar;
+    Renderer(o).Render(s, v, scalar, &depthScalar);
+    for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
+      if (!IsSupported(level)) continue;
+      o.simd = level;
+      Image simd;
+      ImageF depthSimd;
+      Renderer(o).Render(s, v, simd, &depthSimd);
+      ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh) << ", " << ToString(level);
+      ASSERT_EQ(depthSimd.data, depthScalar.data);
+    }
+  }
+}
+
 TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
   // Small triangles with their vertices on pixel centres (edges through centres, where the
   // top-left rule decides) and at random sub-pixel spots, each vertex its own colour: every

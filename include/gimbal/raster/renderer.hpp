@@ -6,11 +6,14 @@
 //  1. vertices: world * view * projection in batches (the math core's SIMD path), view-space
 //     positions and normals, Gouraud colours;
 //  2. triangles: clipping, perspective divide, viewport, back-face culling, 8-bit sub-pixel
-//     fixed-point setup, binning into 64x64 tiles in submission order;
+//     fixed-point setup (with Gouraud's colour planes), binning into 64x64 tiles in submission
+//     order;
 //  3. tiles: each tile is rasterized (top-left fill rule, depth test less-or-equal, depth in
 //     [0, 1]) into a tile-local depth and triangle-id buffer, then every covered pixel is shaded
 //     once with perspective-correct attributes (a visibility buffer: no shading of hidden
-//     fragments).
+//     fragments). Where colours cost less than that second pass (flat or Gouraud shading of
+//     untextured triangles, with AVX2), the raster pass shades the pixels that pass the depth
+//     test itself.
 // Buffers live in the Renderer and are reused: after the first frame of a size, drawing does
 // not allocate unless the scene grows.
 #pragma once
@@ -74,7 +77,9 @@ struct RenderStats {
   size_t trianglesClipped = 0;  // that needed clipping (the rest were inside the guard band)
   size_t trianglesCulled = 0;   // back faces, zero-area and fully outside
   size_t trianglesDrawn = 0;    // after clipping, set up and binned
-  size_t pixelsShaded = 0;      // covered pixels (each shaded once)
+  // Covered pixels, each shaded once; where the raster pass shades plain triangles itself, also
+  // those that a nearer triangle drawn later covers again.
+  size_t pixelsShaded = 0;
   // Wall time of each stage, in milliseconds.
   double vertexMs = 0.0, setupMs = 0.0, tileMs = 0.0;
   // Whether the frame wrote its vertices and triangles with streaming stores (more than one
