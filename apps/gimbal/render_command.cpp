@@ -1,6 +1,7 @@
 // `gimbal render SCENE --out FILE.png`: the rasterizer from the command line. Several shading
 // models given as a list (--shading flat,gouraud,phong) are drawn side by side in one image.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -208,6 +209,7 @@ int Run(const Options& o) {
   Image sheet(width * static_cast<int>(models.size()), height);
   ImageF depth;
   std::vector<double> frameMs;
+  std::array<std::vector<double>, 3> stageMs;  // vertex, setup, tiles: per frame
   RenderStats stats;
   int threads = 0;
   for (size_t m = 0; m < models.size(); ++m) {
@@ -221,6 +223,9 @@ int Run(const Options& o) {
                       m == 0 && !o.depthOut.empty() ? &depth : nullptr, &stats);
       const auto t1 = std::chrono::steady_clock::now();
       frameMs.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      stageMs[0].push_back(stats.vertexMs);
+      stageMs[1].push_back(stats.setupMs);
+      stageMs[2].push_back(stats.tileMs);
     }
     for (int y = 0; y < height; ++y)
       std::copy_n(image.pixels.begin() + ptrdiff_t(y) * width, width,
@@ -245,6 +250,10 @@ int Run(const Options& o) {
         {"pixels_shaded", stats.pixelsShaded},
         {"last_frame_stage_ms",
          {{"vertex", stats.vertexMs}, {"setup", stats.setupMs}, {"tiles", stats.tileMs}}},
+        {"stage_ms_median",
+         {{"vertex", Median(stageMs[0])},
+          {"setup", Median(stageMs[1])},
+          {"tiles", Median(stageMs[2])}}},
         {"last_frame_streaming_stores", stats.streamingStores},
         {"width", width},
         {"height", height},

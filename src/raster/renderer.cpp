@@ -162,8 +162,6 @@ struct Renderer::Impl {
   explicit Impl(int threads)
       : pool(threads), chooser(threads > 1), scratch(static_cast<size_t>(threads)) {
     for (WorkerScratch& w : scratch) {
-      w.a.resize(kVertexChunk);
-      w.b.resize(kVertexChunk);
       w.clip.resize(kChunkVertices);
       w.spans.resize(kTileSpans + 1);
       w.screen.resize(kChunkVertices);
@@ -226,7 +224,11 @@ struct Renderer::Impl {
     size_t clippedTriangles = 0, culled = 0;
   };
   struct WorkerScratch {
-    std::vector<point3> a, b;
+    // The vertex stage's view-space positions and normals. Aligned to a cache line: the batch
+    // kernels take single points up to their output's first aligned one, rounded unlike their
+    // fused multiply-adds, so every worker's buffer must start alike (tasks start at multiples
+    // of 64 points, BalancedStep) for a vertex's colour not to depend on the worker.
+    alignas(64) std::array<point3, kVertexChunk> a, b;
     std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
     std::vector<ScreenVertex> screen;  // and their projections
     std::vector<uint8_t> outcode;      // and Classify's bits
@@ -311,6 +313,20 @@ struct Renderer::Impl {
 
 namespace {
 
+// How many of `total` items each task takes, at most `limit` and a multiple of `multiple` (or
+// all of them): as evenly as the tasks allow, in a count the `threads` share equally when there
+// is more than one task. The bunny's vertices made four full tasks and a half one, and one
+// thread waited for the other at the end of the vertex stage (0.8 % of its frame). (Setup
+// chunks so balanced were slower: their costs differ with how many triangles they cull.)
+uint32_t BalancedStep(uint32_t total, uint32_t limit, uint32_t multiple, int threads) {
+  uint32_t tasks = (total + limit - 1) / limit;
+  if (tasks <= 1) return std::max(total, 1u);
+  const auto t = static_cast<uint32_t>(threads);
+  tasks = (tasks + t - 1) / t * t;
+  const uint32_t step = (total + tasks - 1) / tasks;
+  return std::min(limit, (step + multiple - 1) / multiple * multiple);
+}
+
 // The material index a chunk uses for a mesh range: the default material sits after the
 // scene's.
 int32_t MaterialSlot(int material, size_t sceneMaterials) {
@@ -362,8 +378,11 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     const auto id = static_cast<uint32_t>(instances.size());
     instances.push_back(w);
     const auto n = static_cast<uint32_t>(mesh.positions.size());
-    for (uint32_t b = 0; b < n; b += kVertexChunk)
-      vertexTasks.push_back({id, b, std::min(n, b + kVertexChunk)});
+    // Whole SIMD batches: the batch kernels' tails round differently (fused multiply-adds in
+    // their bodies), so each vertex keeps its place whatever the thread count.
+    const uint32_t vertexStep = BalancedStep(n, kVertexChunk, 64, pool.Size());
+    for (uint32_t b = 0; b < n; b += vertexStep)
+      vertexTasks.push_back({id, b, std::min(n, b + vertexStep)});
     vertexCount += n;
 
     const size_t firstChunk = chunkCount;

@@ -732,7 +732,7 @@ struct PlainShade8 {
     }
   }
   // ShadeGouraud8's bytes (PlaneAt8 in two steps), at offsets dx and dy after Row(dy).
-  GIMBAL_AVX2 __m256i At(__m256 dx, __m256 dy) const {
+  GIMBAL_AVX2 __attribute__((always_inline)) __m256i At(__m256 dx, __m256 dy) const {
     if constexpr (kShader == Shader8::Flat) return flat;
     const __m256 invW =
         _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(row[0], _mm256_mul_ps(a[0], dx)));

@@ -63,7 +63,7 @@ expect 0 "" render builtin:showcase --out "$out/s.png" --size 64x48 --shading fl
   --light dir:0,-1,1 --light point:0,2,0:1,1,1:50:1,0,0 --light spot:0,3,-3:0,-1,1:20,40 \
   --frames 2 --threads 2 --stats "$out/s.json" --depth "$out/d.pfm"
 for want in '"triangles":' '"width": 64' '"height": 48' '"threads": 2' '"frames": 2' \
-            '"frame_ms_best":' '"frame_ms_median":'; do
+            '"frame_ms_best":' '"frame_ms_median":' '"stage_ms_median":'; do
   grep -q "$want" "$out/s.json" || { echo "FAIL: render --stats lacks $want"; fail=1; }
 done
 [[ -s $out/s.png && -s $out/d.pfm ]] || { echo "FAIL: render wrote no image"; fail=1; }
