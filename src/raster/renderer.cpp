@@ -256,6 +256,8 @@ struct Renderer::Impl {
   // The raster pass: depth and the visibility buffer, and with DrawsPlainInRaster the plain
   // triangles' colours too. Whether any triangle is left for the shade pass.
   bool RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
+  // Fetches both cache lines of a triangle's TriSetup, and with `gouraud` its colour planes.
+  static void PrefetchTriangle(const Chunk& chunk, uint32_t local, bool gouraud);
   // Whether the raster pass draws plain triangles (FrameMaterial::plain) whole: at AVX2, in the
   // shading models with an eight-lane form. A second pass over the ids cost the bunny more than
   // the pixels that one pass shades and a nearer triangle then covers (2 % of them).
@@ -925,6 +927,18 @@ inline void RasterLargeSse2(const TriSetup& t, uint32_t id, int x0, int x1, int 
   }
 }
 
+void Renderer::Impl::PrefetchTriangle(const Chunk& chunk, uint32_t local, bool gouraud) {
+  const char* tri = reinterpret_cast<const char*>(&chunk.tris[local]);
+  static_assert(sizeof(TriSetup) == 128 && alignof(TriSetup) == 64);
+  __builtin_prefetch(tri);
+  __builtin_prefetch(tri + 64);
+  if (gouraud) {
+    const char* planes = reinterpret_cast<const char*>(&chunk.gouraud[local]);
+    __builtin_prefetch(planes);
+    __builtin_prefetch(planes + sizeof(detail::GouraudPlanes) - 1);
+  }
+}
+
 bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options,
                                 SimdLevel level) {
   WorkerScratch& s = scratch[size_t(worker)];
@@ -948,18 +962,14 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
     for (size_t i = 0; i < bin.size(); ++i) {
       const uint32_t local = bin[i];
       // A tile's triangles lie all over the chunk's array (written by the setup stage, out of
-      // the caches by now): fetch a few ahead, both cache lines of each, and Gouraud's planes.
+      // the caches by now): fetch a few ahead, into the next chunk's bin near the end of this
+      // one's (a tile's bins hold about a dozen triangles each).
       if (i + kPrefetch < bin.size()) {
-        const uint32_t ahead = bin[i + kPrefetch];
-        const char* tri = reinterpret_cast<const char*>(&chunk.tris[ahead]);
-        static_assert(sizeof(TriSetup) == 128 && alignof(TriSetup) == 64);
-        __builtin_prefetch(tri);
-        __builtin_prefetch(tri + 64);
-        if (gouraud) {
-          const char* planes = reinterpret_cast<const char*>(&chunk.gouraud[ahead]);
-          __builtin_prefetch(planes);
-          __builtin_prefetch(planes + sizeof(detail::GouraudPlanes) - 1);
-        }
+        PrefetchTriangle(chunk, bin[i + kPrefetch], gouraud);
+      } else if (c + 1 < chunkCount) {
+        const std::span<const uint32_t> next = chunks[c + 1].Bin(tile);
+        if (i + kPrefetch - bin.size() < next.size())
+          PrefetchTriangle(chunks[c + 1], next[i + kPrefetch - bin.size()], gouraud);
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
@@ -968,11 +978,10 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       const FrameMaterial& material = materials[size_t(t.material)];
       if (plainHere && material.plain) {
         // Only where an earlier triangle awaits the shade pass do its ids need clearing.
-        drawn +=
-            detail::DrawPlainAvx2(plainShader, t, material, x0, x1, y0, y1, tileX0, tileY0,
-                                  s.depth.data(), s.color.data(), deferred ? s.id.data() : nullptr,
-                                  gouraud ? &chunk.gouraud[local] : nullptr,
-                                  options.shading == Shading::Flat ? &chunk.flat[local] : nullptr);
+        drawn += detail::DrawPlainAvx2(
+            plainShader, t, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.color.data(),
+            deferred ? s.id.data() : nullptr, gouraud ? &chunk.gouraud[local] : nullptr,
+            options.shading == Shading::Flat ? &chunk.flat[local] : nullptr);
         continue;
       }
       if (!deferred) {  // the ids matter from the first triangle for the shade pass on

@@ -706,43 +706,63 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
 // Plain triangles drawn in one pass (DrawPlainAvx2)
 
 // A plain triangle's shading across the lanes: flat's one colour, or Gouraud's planes with each
-// one's p[1] held across the lanes and its row sum p[0] + p[2] dy taken once per row (Row).
+// one's p[1] held across the lanes and its row sum p[0] + p[2] dy taken once per row (Row). Each
+// in its own variable, so that they stay in registers.
 template <Shader8 kShader>
 struct PlainShade8 {
-  Fragment8 q;
-  const GouraudPlanes* planes;
-  __m256i flat;
-  __m256 a[4], row[4];  // w, r, g, b
+  const LitColor* lit;          // flat shading's colour
+  const GouraudPlanes* planes;  // Gouraud's
+  __m256i flat;                 // flat: the packed colour
+  bool opaque, noSpecular;      // Gouraud: TriSetup's flags
+  float w[3];                   // the plane of 1/w (Fragment::Begin's)
+  __m256 aw, ar, ag, ab;        // p[1] of w, r, g, b across the lanes
+  __m256 rw, rr, rg, rb;        // and their row sums
 
-  // After q.f.flat (flat shading's colour) or `planes` (Gouraud's) is set.
-  GIMBAL_AVX2 void Begin(const TriSetup& t, const FrameMaterial& m) {
-    q.f.Begin(t, m);
+  GIMBAL_AVX2 void Begin(const TriSetup& t) {
     if constexpr (kShader == Shader8::Flat) {
+      Fragment8 q;
+      q.f.flat = lit;
       flat = ShadeFlat8<false>(q, 0xFF);
     } else {
-      q.f.BeginGouraud(*planes);
-      a[0] = _mm256_set1_ps(q.f.wPlane[1]);
-      for (int c = 0; c < 3; ++c) a[c + 1] = _mm256_set1_ps(q.f.gouraud[1][c]);
+      Fragment::Plane(t, 1.0f, 1.0f, 1.0f, w);
+      opaque = t.opaque;
+      noSpecular = t.noSpecular;
+      const float(*g)[8] = planes->p;
+      aw = _mm256_set1_ps(w[1]);
+      ar = _mm256_set1_ps(g[1][0]);
+      ag = _mm256_set1_ps(g[1][1]);
+      ab = _mm256_set1_ps(g[1][2]);
     }
   }
   GIMBAL_AVX2 void Row(__m256 dy) {
     if constexpr (kShader == Shader8::Gouraud) {
-      row[0] = RowPlane(q.f.wPlane[0], q.f.wPlane[2], dy);
-      for (int c = 0; c < 3; ++c) row[c + 1] = RowPlane(q.f.gouraud[0][c], q.f.gouraud[2][c], dy);
+      const float(*g)[8] = planes->p;
+      rw = RowPlane(w[0], w[2], dy);
+      rr = RowPlane(g[0][0], g[2][0], dy);
+      rg = RowPlane(g[0][1], g[2][1], dy);
+      rb = RowPlane(g[0][2], g[2][2], dy);
     }
+  }
+  // GouraudAt8 of channel `lane` at offsets dx, dy.
+  GIMBAL_AVX2 __m256 Channel(int lane, __m256 dx, __m256 dy, __m256 invW) const {
+    const float(*g)[8] = planes->p;
+    return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
   }
   // ShadeGouraud8's bytes (PlaneAt8 in two steps), at offsets dx and dy after Row(dy).
   GIMBAL_AVX2 __attribute__((always_inline)) __m256i At(__m256 dx, __m256 dy) const {
     if constexpr (kShader == Shader8::Flat) return flat;
     const __m256 invW =
-        _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(row[0], _mm256_mul_ps(a[0], dx)));
-    __m256 c[3];
-    for (int k = 0; k < 3; ++k)
-      c[k] = _mm256_mul_ps(_mm256_add_ps(row[k + 1], _mm256_mul_ps(a[k + 1], dx)), invW);
-    if (!q.f.noSpecular)  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
-      for (int k = 0; k < 3; ++k) c[k] = _mm256_add_ps(c[k], GouraudAt8(q, 5 + k, dx, dy, invW));
-    const __m256 alpha = q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3, dx, dy, invW);
-    return PackPixels8({c[0], c[1], c[2], alpha});
+        _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(rw, _mm256_mul_ps(aw, dx)));
+    __m256 r = _mm256_mul_ps(_mm256_add_ps(rr, _mm256_mul_ps(ar, dx)), invW);
+    __m256 g = _mm256_mul_ps(_mm256_add_ps(rg, _mm256_mul_ps(ag, dx)), invW);
+    __m256 b = _mm256_mul_ps(_mm256_add_ps(rb, _mm256_mul_ps(ab, dx)), invW);
+    if (!noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
+      r = _mm256_add_ps(r, Channel(5, dx, dy, invW));
+      g = _mm256_add_ps(g, Channel(6, dx, dy, invW));
+      b = _mm256_add_ps(b, Channel(7, dx, dy, invW));
+    }
+    const __m256 alpha = opaque ? _mm256_set1_ps(1.0f) : Channel(3, dx, dy, invW);
+    return PackPixels8({r, g, b, alpha});
   }
 };
 
@@ -794,10 +814,9 @@ GIMBAL_AVX2 inline void StorePass(__m256i pass, __m256i packed, uint32_t* lo, ui
 // shifted on that side), where some edge function is negative, so the edges alone decide
 // coverage. Every value there fits in int32 (TriSetup::small allows 7 pixels beyond the box).
 template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t,
-                                   const FrameMaterial& m, int x0, int x1, int y0, int y1,
-                                   int tileX0, int tileY0, float* depth, uint32_t* color,
-                                   uint32_t* ids) {
+GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, int x0, int x1,
+                                   int y0, int y1, int tileX0, int tileY0, float* depth,
+                                   uint32_t* color, uint32_t* ids) {
   const int left = x0 - tileX0, right = x1 - tileX0;
   const int bx0 = std::min(left, kTileSize - 4 * ((right - left) / 4 + 1));
   const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
@@ -850,7 +869,7 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t,
       const int active = Mask(pass);
       if (active == 0) continue;
       if (!begun) {
-        s.Begin(t, m);
+        s.Begin(t);
         begun = true;
       }
       if (!rowBegun) {
@@ -868,9 +887,9 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t,
 // A large plain triangle row by row, over each row's exact span (SpanOfRow) in groups of eight
 // from a multiple of 8.
 template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, const FrameMaterial& m,
-                                 int x0, int x1, int y0, int y1, int tileX0, int tileY0,
-                                 float* depth, uint32_t* color, uint32_t* ids) {
+GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int x0, int x1, int y0,
+                                 int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
+                                 uint32_t* ids) {
   const __m256 zA = _mm256_set1_ps(t.zA);
   const __m256 lanePx =
       _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0), Lanes8())),
@@ -898,7 +917,7 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, con
       const int active = Mask(pass);
       if (active == 0) continue;
       if (!begun) {
-        s.Begin(t, m);
+        s.Begin(t);
         begun = true;
       }
       if (!rowBegun) {
@@ -913,16 +932,16 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, con
 }
 
 template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 size_t DrawPlain(const TriSetup& t, const FrameMaterial& m, int x0, int x1, int y0,
-                             int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
-                             uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat) {
+GIMBAL_AVX2 size_t DrawPlain(const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
+                             int tileY0, float* depth, uint32_t* color, uint32_t* ids,
+                             const GouraudPlanes* planes, const LitColor* flat) {
   PlainShade8<kShader> s;
-  s.q.f.flat = flat;
+  s.lit = flat;
   s.planes = planes;
-  return t.small ? DrawPlainBlocks<kShader, kIds>(s, t, m, x0, x1, y0, y1, tileX0, tileY0, depth,
+  return t.small ? DrawPlainBlocks<kShader, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth,
                                                   color, ids)
-                 : DrawPlainRows<kShader, kIds>(s, t, m, x0, x1, y0, y1, tileX0, tileY0, depth,
-                                                color, ids);
+                 : DrawPlainRows<kShader, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth, color,
+                                                ids);
 }
 
 }  // namespace
@@ -942,18 +961,17 @@ GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t
                    t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, planes, flat);
 }
 
-GIMBAL_AVX2 size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, const FrameMaterial& m, int x0,
-                                 int x1, int y0, int y1, int tileX0, int tileY0, float* depth,
-                                 uint32_t* color, uint32_t* ids, const GouraudPlanes* planes,
-                                 const LitColor* flat) {
+GIMBAL_AVX2 size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* color,
+                                 uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat) {
   if (shader == Shader8::Flat)
-    return ids != nullptr ? DrawPlain<Shader8::Flat, true>(t, m, x0, x1, y0, y1, tileX0, tileY0,
-                                                           depth, color, ids, planes, flat)
-                          : DrawPlain<Shader8::Flat, false>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+    return ids != nullptr ? DrawPlain<Shader8::Flat, true>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                           color, ids, planes, flat)
+                          : DrawPlain<Shader8::Flat, false>(t, x0, x1, y0, y1, tileX0, tileY0,
                                                             depth, color, ids, planes, flat);
-  return ids != nullptr ? DrawPlain<Shader8::Gouraud, true>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+  return ids != nullptr ? DrawPlain<Shader8::Gouraud, true>(t, x0, x1, y0, y1, tileX0, tileY0,
                                                             depth, color, ids, planes, flat)
-                        : DrawPlain<Shader8::Gouraud, false>(t, m, x0, x1, y0, y1, tileX0, tileY0,
+                        : DrawPlain<Shader8::Gouraud, false>(t, x0, x1, y0, y1, tileX0, tileY0,
                                                              depth, color, ids, planes, flat);
 }
 

@@ -56,8 +56,8 @@ size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const F
 // colour in `color`, shaded as ShadeTriangleAvx2 would (the scalar reference's bytes). With
 // `ids`, their ids become kNoTriangle: no triangle the shade pass draws owns them any more.
 // Returns how many pixels it drew.
-size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, const FrameMaterial& m, int x0, int x1,
-                     int y0, int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
-                     uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat);
+size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
+                     int tileY0, float* depth, uint32_t* color, uint32_t* ids,
+                     const GouraudPlanes* planes, const LitColor* flat);
 
 }  // namespace gimbal::detail
