@@ -108,9 +108,6 @@ inline int Classify(const point4& c, float g) {
   return below | (above << 3) | (((below | above) & 4) != 0 || guard != 0 ? kNeedsClip : 0);
 }
 
-// Whether a triangle whose three vertices all project (w > 0, near the screen) faces away or
-// has no area: with w > 0 everywhere its winding on screen is its true one, whatever clipping
-// it still needs. The same test as Emit's.
 // Twice the signed area of a screen triangle in fixed point; > 0: clockwise on the y-down
 // screen (a front face).
 inline int64_t ScreenArea(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
@@ -119,11 +116,6 @@ inline int64_t ScreenArea(const ScreenVertex& a, const ScreenVertex& b, const Sc
 
 inline bool CulledArea(int64_t area, CullMode cull) {
   return area == 0 || (cull == CullMode::CCW && area < 0) || (cull == CullMode::CW && area > 0);
-}
-
-inline bool CulledOnScreen(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
-                           CullMode cull) {
-  return a.ok && b.ok && c.ok && CulledArea(ScreenArea(a, b, c), cull);
 }
 
 }  // namespace
@@ -248,7 +240,8 @@ struct Renderer::Impl {
   void SetupStage(const RenderOptions& options);
   void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker);
   void ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s);
-  void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
+  // A triangle whose vertices all project and whose `area` (ScreenArea) culling kept.
+  void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv, int64_t area,
             const std::array<uint32_t, 3>& index, const LitColor& flat,
             const RenderOptions& options);
   void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
@@ -537,17 +530,8 @@ LitColor Renderer::Impl::FaceColor(const Chunk& chunk, int32_t material, uint32_
 }
 
 void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
-                          const std::array<uint32_t, 3>& index, const LitColor& flat,
+                          int64_t area, const std::array<uint32_t, 3>& index, const LitColor& flat,
                           const RenderOptions& options) {
-  if (!sv[0].ok || !sv[1].ok || !sv[2].ok) {
-    ++chunk.culled;
-    return;
-  }
-  const int64_t area = ScreenArea(sv[0], sv[1], sv[2]);
-  if (CulledArea(area, options.cull)) {
-    ++chunk.culled;
-    return;
-  }
   // The vertices in clockwise order (on the y-down screen), so that every index below is a
   // constant.
   const int o1 = area < 0 ? 2 : 1, o2 = area < 0 ? 1 : 2;
@@ -573,15 +557,17 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
   if (local == chunk.tris.size()) chunk.tris.emplace_back();
   TriSetup staged;  // streaming: built here, then stored whole
   TriSetup& t = streaming ? staged : chunk.tris[local];
-  for (int e = 0; e < 3; ++e) {
-    // Edge e runs between the two vertices other than e, in positive order.
-    const int a = (e + 1) % 3, b = (e + 2) % 3;
+  // Edge e runs between the two vertices other than e, a then b, in positive order.
+  auto edge = [&](int e, int a, int b) {
     const int64_t A = Y[a] - Y[b], B = X[b] - X[a];
     const bool topLeft = A > 0 || (A == 0 && B > 0);
     t.a[e] = static_cast<int32_t>(A);
     t.b[e] = static_cast<int32_t>(B);
     t.c[e] = -(A * X[a] + B * Y[a]) - (topLeft ? 0 : 1);
-  }
+  };
+  edge(0, 1, 2);
+  edge(1, 2, 0);
+  edge(2, 0, 1);
   t.minX = static_cast<int16_t>(x0);
   t.maxX = static_cast<int16_t>(x1);
   t.minY = static_cast<int16_t>(y0);
@@ -593,7 +579,9 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
     fx[k] = double(X[k]) / kSubPixel;
     fy[k] = double(Y[k]) / kSubPixel;
   }
-  const double areaD = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
+  // (fx[1] - fx[0]) (fy[2] - fy[0]) - (fy[1] - fy[0]) (fx[2] - fx[0]), which every step of
+  // gives exactly: the fixed-point area (clockwise now) over 256^2.
+  const double areaD = double(area < 0 ? -area : area) * (1.0 / (kSubPixel * kSubPixel));
   const double inv = 1.0 / areaD;
   // Barycentric of vertex 1 is the edge (2 -> 0) function over the area; of vertex 2, (0 -> 1).
   const double a1 = (fy[2] - fy[0]) * inv, b1 = (fx[0] - fx[2]) * inv;
@@ -634,12 +622,12 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
         const uint32_t i = vertex[k] & ~kClippedVertex;
         v[k] = (vertex[k] & kClippedVertex) != 0 ? &chunk.clipped[i] : &varyings[i];
       }
-      detail::GouraudPlanes g;
-      detail::MakeGouraudPlanes(t, v, g);
       if (streaming) {
+        detail::GouraudPlanes g;
+        detail::MakeGouraudPlanes(t, v, g);
         StreamStore(&chunk.gouraud[local], g);
       } else {
-        chunk.gouraud[local] = g;
+        detail::MakeGouraudPlanes(t, v, chunk.gouraud[local]);  // in place: no copy
       }
     }
   }
@@ -708,9 +696,15 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
   const auto base = static_cast<uint32_t>(chunk.clipped.size());
   for (int k = 0; k < count; ++k) chunk.clipped.push_back(in[k].v);
   for (int k = 1; k + 1 < count; ++k) {
-    Emit(chunk, material,
-         {Project(in[0].clip, halfW, halfH), Project(in[k].clip, halfW, halfH),
-          Project(in[k + 1].clip, halfW, halfH)},
+    const std::array<ScreenVertex, 3> sv = {Project(in[0].clip, halfW, halfH),
+                                            Project(in[k].clip, halfW, halfH),
+                                            Project(in[k + 1].clip, halfW, halfH)};
+    const int64_t area = ScreenArea(sv[0], sv[1], sv[2]);
+    if (!sv[0].ok || !sv[1].ok || !sv[2].ok || CulledArea(area, options.cull)) {
+      ++chunk.culled;
+      continue;
+    }
+    Emit(chunk, material, sv, area,
          {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
           (base + uint32_t(k) + 1) | kClippedVertex},
          flat, options);
@@ -798,7 +792,10 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
         continue;
       }
       const ScreenVertex &s0 = screen[slot[0]], &s1 = screen[slot[1]], &s2 = screen[slot[2]];
-      if (CulledOnScreen(s0, s1, s2, options.cull)) {
+      // Where all three vertices project (w > 0, near the screen), the winding on screen is
+      // the true one, whatever clipping the triangle still needs: culled here already.
+      const int64_t area = ScreenArea(s0, s1, s2);
+      if (s0.ok && s1.ok && s2.ok && CulledArea(area, options.cull)) {
         ++chunk.culled;
         continue;
       }
@@ -814,7 +811,8 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       const LitColor face =
           flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
-        Emit(chunk, material, {s0, s1, s2}, index, face, options);
+        // Inside the guard band (kNeedsClip clear): all three project.
+        Emit(chunk, material, {s0, s1, s2}, area, index, face, options);
       } else {
         ClipAndEmit(chunk, material,
                     {ClipVertex{clip[slot[0]], varyings[index[0]]},
