@@ -38,6 +38,7 @@ add_library(gimbal
   io/scene_file.cpp
   # raster: the transformation pipeline and the rasterizer
   raster/lighting.cpp
+  raster/setup_avx2.cpp
   raster/tile_avx2.cpp
   raster/renderer.cpp
   raster/thread_pool.cpp

@@ -12,6 +12,7 @@
 #include "frame.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/math/batch.hpp"
+#include "setup.hpp"
 #include "shade_sse2.hpp"
 #include "shaders.hpp"
 #include "streaming.hpp"
@@ -113,6 +114,27 @@ inline int Classify(const point4& c, float g) {
 inline int64_t ScreenArea(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
   return (int64_t(b.X) - a.X) * (int64_t(c.Y) - a.Y) - (int64_t(b.Y) - a.Y) * (int64_t(c.X) - a.X);
 }
+
+// A triangle's vertices in clockwise order on the y-down screen (by the sign of its ScreenArea),
+// as the setup takes them: fixed-point position, depth, 1/w and place (Emit's `index`).
+struct Clockwise {
+  int32_t X[3], Y[3];
+  float z[3], invW[3];
+  uint32_t vertex[3];
+  Clockwise() = default;
+  Clockwise(const std::array<ScreenVertex, 3>& sv, int64_t area,
+            const std::array<uint32_t, 3>& index) {
+    const size_t order[3] = {0, area < 0 ? 2u : 1u, area < 0 ? 1u : 2u};
+    for (int k = 0; k < 3; ++k) {
+      const ScreenVertex& v = sv[order[k]];
+      X[k] = v.X;
+      Y[k] = v.Y;
+      z[k] = v.z;
+      invW[k] = v.invW;
+      vertex[k] = index[order[k]];
+    }
+  }
+};
 
 inline bool CulledArea(int64_t area, CullMode cull) {
   return area == 0 || (cull == CullMode::CCW && area < 0) || (cull == CullMode::CW && area > 0);
@@ -237,13 +259,18 @@ struct Renderer::Impl {
   void Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
                const color4& ambient, const RenderOptions& options);
   void VertexStage(const RenderOptions& options);
-  void SetupStage(const RenderOptions& options);
-  void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker);
+  // `level`: with AVX2, eight triangles' geometry at a time (SetupGeometryAvx2).
+  void SetupStage(const RenderOptions& options, SimdLevel level);
+  void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker, SimdLevel level);
   void ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s);
   // A triangle whose vertices all project and whose `area` (ScreenArea) culling kept.
   void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv, int64_t area,
             const std::array<uint32_t, 3>& index, const LitColor& flat,
             const RenderOptions& options);
+  // The rest of a triangle whose geometry `g` is set up (SetupGeometry): its remaining fields,
+  // Gouraud's planes, its flat colour, its tile pairs.
+  void Place(Chunk& chunk, int32_t material, const TriSetup& geometry, const Clockwise& c,
+             const LitColor& flat, const RenderOptions& options);
   void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
                    const LitColor& flat, const RenderOptions& options);
   // The raster pass: depth and the visibility buffer, and with DrawsPlainInRaster the plain
@@ -532,73 +559,24 @@ LitColor Renderer::Impl::FaceColor(const Chunk& chunk, int32_t material, uint32_
 void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
                           int64_t area, const std::array<uint32_t, 3>& index, const LitColor& flat,
                           const RenderOptions& options) {
-  // The vertices in clockwise order (on the y-down screen), so that every index below is a
-  // constant.
-  const int o1 = area < 0 ? 2 : 1, o2 = area < 0 ? 1 : 2;
-  const int64_t X[3] = {sv[0].X, sv[size_t(o1)].X, sv[size_t(o2)].X};
-  const int64_t Y[3] = {sv[0].Y, sv[size_t(o1)].Y, sv[size_t(o2)].Y};
-  const float z[3] = {sv[0].z, sv[size_t(o1)].z, sv[size_t(o2)].z};
-  const uint32_t vertex[3] = {index[0], index[size_t(o1)], index[size_t(o2)]};
-
-  const int64_t minXf = std::min({X[0], X[1], X[2]}), maxXf = std::max({X[0], X[1], X[2]});
-  const int64_t minYf = std::min({Y[0], Y[1], Y[2]}), maxYf = std::max({Y[0], Y[1], Y[2]});
-  // Pixel x covers the sample x * 256 + 128.
-  const int64_t half = kSubPixel / 2;
-  const int64_t x0 = std::max<int64_t>(0, (minXf - half + kSubPixel - 1) >> kSubPixelBits);
-  const int64_t x1 = std::min<int64_t>(options.width - 1, (maxXf - half) >> kSubPixelBits);
-  const int64_t y0 = std::max<int64_t>(0, (minYf - half + kSubPixel - 1) >> kSubPixelBits);
-  const int64_t y1 = std::min<int64_t>(options.height - 1, (maxYf - half) >> kSubPixelBits);
-  if (x0 > x1 || y0 > y1) {
+  const Clockwise c(sv, area, index);
+  TriSetup g;
+  if (!detail::SetupGeometry(c.X, c.Y, c.z, options.width, options.height, g)) {
     ++chunk.culled;
     return;
   }
+  Place(chunk, material, g, c, flat, options);
+}
 
+void Renderer::Impl::Place(Chunk& chunk, int32_t material, const TriSetup& geometry,
+                           const Clockwise& c, const LitColor& flat, const RenderOptions& options) {
   const uint32_t local = chunk.triCount++;
   if (local == chunk.tris.size()) chunk.tris.emplace_back();
-  TriSetup staged;  // streaming: built here, then stored whole
-  TriSetup& t = streaming ? staged : chunk.tris[local];
-  // Edge e runs between the two vertices other than e, a then b, in positive order.
-  auto edge = [&](int e, int a, int b) {
-    const int64_t A = Y[a] - Y[b], B = X[b] - X[a];
-    const bool topLeft = A > 0 || (A == 0 && B > 0);
-    t.a[e] = static_cast<int32_t>(A);
-    t.b[e] = static_cast<int32_t>(B);
-    t.c[e] = -(A * X[a] + B * Y[a]) - (topLeft ? 0 : 1);
-  };
-  edge(0, 1, 2);
-  edge(1, 2, 0);
-  edge(2, 0, 1);
-  t.minX = static_cast<int16_t>(x0);
-  t.maxX = static_cast<int16_t>(x1);
-  t.minY = static_cast<int16_t>(y0);
-  t.maxY = static_cast<int16_t>(y1);
-
-  // Float planes from the snapped coordinates, relative to vertex 0.
-  double fx[3], fy[3];
-  for (int k = 0; k < 3; ++k) {
-    fx[k] = double(X[k]) / kSubPixel;
-    fy[k] = double(Y[k]) / kSubPixel;
-  }
-  // (fx[1] - fx[0]) (fy[2] - fy[0]) - (fy[1] - fy[0]) (fx[2] - fx[0]), which every step of
-  // gives exactly: the fixed-point area (clockwise now) over 256^2.
-  const double areaD = double(area < 0 ? -area : area) * (1.0 / (kSubPixel * kSubPixel));
-  const double inv = 1.0 / areaD;
-  // Barycentric of vertex 1 is the edge (2 -> 0) function over the area; of vertex 2, (0 -> 1).
-  const double a1 = (fy[2] - fy[0]) * inv, b1 = (fx[0] - fx[2]) * inv;
-  const double a2 = (fy[0] - fy[1]) * inv, b2 = (fx[1] - fx[0]) * inv;
-  t.refX = static_cast<float>(fx[0]);
-  t.refY = static_cast<float>(fy[0]);
-  t.bA[0] = static_cast<float>(a1);
-  t.bB[0] = static_cast<float>(b1);
-  t.bA[1] = static_cast<float>(a2);
-  t.bB[1] = static_cast<float>(b2);
-  const double z0 = z[0], dz1 = double(z[1]) - z0, dz2 = double(z[2]) - z0;
-  t.z0 = z[0];
-  t.zA = static_cast<float>(dz1 * a1 + dz2 * a2);
-  t.zB = static_cast<float>(dz1 * b1 + dz2 * b2);
-  t.invW[0] = sv[0].invW;
-  t.invW[1] = sv[size_t(o1)].invW;
-  t.invW[2] = sv[size_t(o2)].invW;
+  TriSetup t = geometry;
+  const uint32_t* vertex = c.vertex;
+  t.invW[0] = c.invW[0];
+  t.invW[1] = c.invW[1];
+  t.invW[2] = c.invW[2];
   // All three vertices are in varyings, or all three in chunk.clipped (which may still grow: a
   // pointer once the chunk is done).
   const uint32_t i0 = vertex[0] & ~kClippedVertex;
@@ -611,7 +589,6 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
     chunk.fixups.push_back({local, i0});
   }
   t.material = material;
-  t.small = maxXf - minXf < 64 * kSubPixel && maxYf - minYf < 64 * kSubPixel;
   t.opaque = t.noSpecular = false;
   if (options.shading == Shading::Gouraud) {
     if (local == chunk.gouraud.size()) chunk.gouraud.emplace_back();
@@ -631,13 +608,17 @@ void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<Scree
       }
     }
   }
-  if (streaming) StreamStore(&chunk.tris[local], t);
+  if (streaming) {
+    StreamStore(&chunk.tris[local], t);
+  } else {
+    chunk.tris[local] = t;
+  }
   if (options.shading == Shading::Flat) {
     if (local == chunk.flat.size()) chunk.flat.emplace_back();
     chunk.flat[local] = flat;
   }
-  for (int64_t ty = y0 >> kTileShift; ty <= (y1 >> kTileShift); ++ty)
-    for (int64_t tx = x0 >> kTileShift; tx <= (x1 >> kTileShift); ++tx)
+  for (int ty = t.minY >> kTileShift; ty <= (t.maxY >> kTileShift); ++ty)
+    for (int tx = t.minX >> kTileShift; tx <= (t.maxX >> kTileShift); ++tx)
       chunk.pairs.push_back((uint64_t(ty) * uint64_t(tilesX) + uint64_t(tx)) << 32 | local);
 }
 
@@ -746,7 +727,8 @@ void Renderer::Impl::ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch&
   for (const uint32_t v : chunk.vertices) s.slotOf[v] = kNoSlot;  // clean for the next use
 }
 
-void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int worker) {
+void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int worker,
+                                SimdLevel level) {
   const InstanceWork& w = instances[chunk.instance];
   const Mesh& mesh = *w.mesh;
   WorkerScratch& s = scratch[size_t(worker)];
@@ -763,6 +745,37 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   const ScreenVertex* screen = s.screen.data();
   const point4* clip = s.clip.data();
   const bool flat = options.shading == Shading::Flat;
+  // Triangles inside the guard band wait in `batch` for SetupGeometryAvx2, eight at a time, in
+  // their order: a triangle to clip first takes the ones before it through.
+  const bool batched = level >= SimdLevel::AVX2;
+  detail::Geometry8 batch;
+  struct Waiting {
+    Clockwise c;
+    int32_t material;
+    LitColor face;
+  };
+  std::array<Waiting, 8> waiting;
+  int waitingCount = 0;
+  auto flush = [&] {
+    if (waitingCount == 0) return;
+    for (int k = waitingCount; k < 8; ++k)  // spare lanes repeat the first
+      for (int v = 0; v < 3; ++v) {
+        batch.X[v][k] = batch.X[v][0];
+        batch.Y[v][k] = batch.Y[v][0];
+        batch.z[v][k] = batch.z[v][0];
+      }
+    std::array<TriSetup, 8> out;
+    const int live = detail::SetupGeometryAvx2(batch, options.width, options.height, out.data());
+    for (int k = 0; k < waitingCount; ++k) {
+      const Waiting& w8 = waiting[size_t(k)];
+      if ((live & (1 << k)) != 0) {
+        Place(chunk, w8.material, out[size_t(k)], w8.c, w8.face, options);
+      } else {
+        ++chunk.culled;
+      }
+    }
+    waitingCount = 0;
+  };
   const uint16_t* slot = chunk.slots.data();
   // Gouraud's planes read the lit colours of each triangle's vertices, which the vertex stage
   // wrote on any core: fetch those of a triangle kSetupPrefetch ahead, unless it lies outside
@@ -812,8 +825,21 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
           flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
         // Inside the guard band (kNeedsClip clear): all three project.
-        Emit(chunk, material, {s0, s1, s2}, area, index, face, options);
+        if (!batched) {
+          Emit(chunk, material, {s0, s1, s2}, area, index, face, options);
+          continue;
+        }
+        const Clockwise c({s0, s1, s2}, area, index);
+        const auto k = size_t(waitingCount);
+        for (int v = 0; v < 3; ++v) {
+          batch.X[v][k] = c.X[v];
+          batch.Y[v][k] = c.Y[v];
+          batch.z[v][k] = c.z[v];
+        }
+        waiting[k] = Waiting{c, material, face};
+        if (++waitingCount == 8) flush();
       } else {
+        flush();
         ClipAndEmit(chunk, material,
                     {ClipVertex{clip[slot[0]], varyings[index[0]]},
                      ClipVertex{clip[slot[1]], varyings[index[1]]},
@@ -822,6 +848,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       }
     }
   }
+  flush();
   // Group the pairs by tile (a counting sort, stable).
   std::vector<uint32_t>& start = chunk.binStart;
   start.assign(size_t(tilesX) * size_t(tilesY) + 1, 0);
@@ -837,9 +864,9 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   for (const Chunk::Fixup& f : chunk.fixups) chunk.tris[f.triangle].v0 = &chunk.clipped[f.vertex];
 }
 
-void Renderer::Impl::SetupStage(const RenderOptions& options) {
+void Renderer::Impl::SetupStage(const RenderOptions& options, SimdLevel level) {
   pool.Run(static_cast<int>(chunkCount),
-           [&](int task, int worker) { SetupChunk(chunks[size_t(task)], options, worker); });
+           [&](int task, int worker) { SetupChunk(chunks[size_t(task)], options, worker, level); });
 }
 
 // The depth test of four pixels of one triangle (the scalar loop's float operations): covered
@@ -1237,13 +1264,13 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   im.streaming = im.chooser.Next();
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
+  const SimdLevel level = std::min(o.simd.value_or(ActiveSimdLevel()), DetectSimdLevel());
   im.Prepare(scene, view, lights, ambient, o);
   im.VertexStage(o);
   const auto t1 = Clock::now();
-  im.SetupStage(o);
+  im.SetupStage(o, level);
   const auto t2 = Clock::now();
   const int tiles = im.tilesX * im.tilesY;
-  const SimdLevel level = std::min(o.simd.value_or(ActiveSimdLevel()), DetectSimdLevel());
   auto run = [&](auto shader) {
     using S = decltype(shader);
     im.pool.Run(tiles, [&](int tile, int worker) {
@@ -1299,7 +1326,7 @@ std::vector<uint16_t> Renderer::Coverage(const Scene& scene, const View& view) {
   std::vector<uint16_t> counts(size_t(options_.width) * size_t(options_.height), 0);
   im.Prepare(scene, view, scene.lights, scene.ambient, options_);
   im.VertexStage(options_);
-  im.SetupStage(options_);
+  im.SetupStage(options_, std::min(options_.simd.value_or(ActiveSimdLevel()), DetectSimdLevel()));
   im.coverage = &counts;
   im.pool.Run(im.tilesX * im.tilesY, [&](int tile, int worker) {
     im.RasterTile(tile, worker, options_, SimdLevel::Scalar);

@@ -189,33 +189,34 @@ struct Fragment {
 inline void MakeGouraudPlanes(TriSetup& t, const Varying* const v[3], GouraudPlanes& g) {
   static_assert(sizeof(color4) == 16 && sizeof(color3) == 12 &&
                 offsetof(Varying, specular) == offsetof(Varying, diffuse) + 16);
+  // Per vertex: diffuse r, g, b, a, then from diffuse.a on: (a, specular r, g, b).
+  auto at = [&](int k, size_t offset) {
+    return _mm_loadu_ps(reinterpret_cast<const float*>(reinterpret_cast<const char*>(v[k]) +
+                                                       offsetof(Varying, diffuse) + offset));
+  };
+  const __m128 d0 = at(0, 0), d1 = at(1, 0), d2 = at(2, 0);
+  const __m128 s0 = at(0, 12), s1 = at(1, 12), s2 = at(2, 12);
+  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
+  const int ones = _mm_movemask_ps(
+      _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(d0, one), _mm_cmpeq_ps(d1, one)), _mm_cmpeq_ps(d2, one)));
+  const int zeros = _mm_movemask_ps(_mm_and_ps(
+      _mm_and_ps(_mm_cmpeq_ps(s0, zero), _mm_cmpeq_ps(s1, zero)), _mm_cmpeq_ps(s2, zero)));
+  t.opaque = (ones & 8) != 0;
+  t.noSpecular = (zeros & 0xE) == 0xE;
   const __m128 i0 = _mm_set1_ps(t.invW[0]), i1 = _mm_set1_ps(t.invW[1]),
                i2 = _mm_set1_ps(t.invW[2]);
-  int ones = 0xF, zeros = 0xF;
-  for (int half = 0; half < 2; ++half) {
-    // From diffuse.r, then from diffuse.a: (a, specular r, g, b).
-    const size_t at = offsetof(Varying, diffuse) + (half == 0 ? 0 : 12);
-    __m128 c[3];
-    for (int k = 0; k < 3; ++k) {
-      c[k] = _mm_loadu_ps(reinterpret_cast<const float*>(reinterpret_cast<const char*>(v[k]) + at));
-      ones &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_set1_ps(1.0f)));
-      zeros &= _mm_movemask_ps(_mm_cmpeq_ps(c[k], _mm_setzero_ps()));
-    }
-    if (half == 0) {
-      t.opaque = (ones & 8) != 0;
-      zeros = 0xF;
-    } else {
-      t.noSpecular = (zeros & 0xE) == 0xE;
-    }
-    const __m128 q0 = _mm_mul_ps(c[0], i0);
-    const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c[1], i1), q0);
-    const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c[2], i2), q0);
-    _mm_store_ps(g.p[0] + 4 * half, q0);
-    _mm_store_ps(g.p[1] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bA[0]), k1),
-                                               _mm_mul_ps(_mm_set1_ps(t.bA[1]), k2)));
-    _mm_store_ps(g.p[2] + 4 * half, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(t.bB[0]), k1),
-                                               _mm_mul_ps(_mm_set1_ps(t.bB[1]), k2)));
-  }
+  const __m128 a1 = _mm_set1_ps(t.bA[0]), a2 = _mm_set1_ps(t.bA[1]);
+  const __m128 b1 = _mm_set1_ps(t.bB[0]), b2 = _mm_set1_ps(t.bB[1]);
+  auto planes = [&](__m128 c0, __m128 c1, __m128 c2, int lane) {
+    const __m128 q0 = _mm_mul_ps(c0, i0);
+    const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c1, i1), q0);
+    const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c2, i2), q0);
+    _mm_store_ps(g.p[0] + lane, q0);
+    _mm_store_ps(g.p[1] + lane, _mm_add_ps(_mm_mul_ps(a1, k1), _mm_mul_ps(a2, k2)));
+    _mm_store_ps(g.p[2] + lane, _mm_add_ps(_mm_mul_ps(b1, k1), _mm_mul_ps(b2, k2)));
+  };
+  planes(d0, d1, d2, 0);
+  planes(s0, s1, s2, 4);
 }
 
 // The colour of a lit fragment after texturing.
