@@ -43,7 +43,6 @@ constexpr size_t kTileSpans = 256;  // large triangles per tile whose row spans 
 static_assert(kChunkVertices < kNoSlot);
 constexpr int32_t kNoMaterial = -1, kMixed = -2;  // InstanceWork::soleMaterial
 constexpr size_t kPrefetch = 4;                   // triangles ahead in a tile's bin
-constexpr uint32_t kSetupPrefetch = 8;            // and in a chunk, for Gouraud's vertex colours
 constexpr uint32_t kClippedVertex = 0x80000000u;
 constexpr int kMaxSide = 16384;
 static_assert(kMaxSide - 1 <= std::numeric_limits<int16_t>::max());  // TriSetup's box
@@ -777,10 +776,6 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     waitingCount = 0;
   };
   const uint16_t* slot = chunk.slots.data();
-  // Gouraud's planes read the lit colours of each triangle's vertices, which the vertex stage
-  // wrote on any core: fetch those of a triangle kSetupPrefetch ahead, unless it lies outside
-  // a plane of the frustum (most of a level's do).
-  const Varying* meshVaryings = varyings.data() + w.vertexBase;
   const uint8_t* outcode = s.outcode.data();
   for (const Segment& segment : chunk.segments) {
     const int32_t material = segment.material;
@@ -788,18 +783,6 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     const bool planes =
         options.shading == Shading::Gouraud && (fm.lightmap == nullptr || !options.textures);
     for (uint32_t t = segment.first; t < segment.first + segment.count; ++t, slot += 3) {
-      if (planes && t + kSetupPrefetch < segment.first + segment.count) {
-        const uint16_t* ahead = slot + 3 * kSetupPrefetch;
-        if (ahead[0] != kNoSlot && ahead[1] != kNoSlot && ahead[2] != kNoSlot &&
-            (outcode[ahead[0]] & outcode[ahead[1]] & outcode[ahead[2]] & kOutside) == 0) {
-          for (int k = 0; k < 3; ++k) {
-            const char* v = reinterpret_cast<const char*>(
-                meshVaryings + mesh.indices[(size_t(t) + kSetupPrefetch) * 3 + size_t(k)]);
-            __builtin_prefetch(v + offsetof(Varying, diffuse));
-            __builtin_prefetch(v + sizeof(Varying) - 1);
-          }
-        }
-      }
       if (slot[0] == kNoSlot || slot[1] == kNoSlot || slot[2] == kNoSlot) {
         ++chunk.culled;
         continue;
@@ -837,6 +820,14 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
           batch.z[v][k] = c.z[v];
         }
         waiting[k] = Waiting{c, material, face};
+        // Gouraud's planes read the lit colours of its vertices, which the vertex stage wrote
+        // on any core: fetched while the batch fills.
+        if (planes)
+          for (int v = 0; v < 3; ++v) {
+            const char* at = reinterpret_cast<const char*>(&varyings[index[size_t(v)]]);
+            __builtin_prefetch(at + offsetof(Varying, diffuse));
+            __builtin_prefetch(at + sizeof(Varying) - 1);
+          }
         if (++waitingCount == 8) flush();
       } else {
         flush();
