@@ -457,17 +457,17 @@ GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
   return Surface8<kTextured>(q, d, s, active);
 }
 
-// Fragment::GouraudAt across the lanes, at their offsets dx and dy and their w.
-GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane, __m256 dx, __m256 dy,
+// Fragment::GouraudAt across the lanes, from Gouraud's planes `g`, at their offsets dx and dy
+// and their w.
+GIMBAL_AVX2 inline __m256 GouraudAt8(const float (*g)[8], int lane, __m256 dx, __m256 dy,
                                      __m256 invW) {
-  const float(*g)[8] = q.f.gouraud;
   return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
 }
 GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane) {
-  return GouraudAt8(q, lane, q.dx, q.dy, q.invW);
+  return GouraudAt8(q.f.gouraud, lane, q.dx, q.dy, q.invW);
 }
 
-template <bool kTextured>
+// Gouraud on a textured surface (plain ones are PlainShade8's).
 GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
   // With every vertex's alpha 1, the interpolated alpha is within a few ulps of 1, which gives
   // byte 255 (and byte k times a texel's k / 255) exactly as 1 does.
@@ -475,10 +475,10 @@ GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
                  q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3)};
   if (q.f.noSpecular) {
     const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    return Surface8<kTextured>(q, d, zero, active);  // x + 0 = x: the same bytes
+    return TexturedSurface8(q, d, zero, active);  // x + 0 = x: the same bytes
   }
   const __m256 s[3] = {GouraudAt8(q, 5), GouraudAt8(q, 6), GouraudAt8(q, 7)};
-  return Surface8<kTextured>(q, d, s, active);
+  return TexturedSurface8(q, d, s, active);
 }
 
 // What the shade pass's triangles are made of: a lightmapped material, or one with a diffuse
@@ -692,7 +692,7 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
       } else if constexpr (kShader == Shader8::Flat) {
         packed = ShadeFlat8<true>(q, active);
       } else {
-        packed = ShadeGouraud8<true>(q, active);
+        packed = ShadeGouraud8(q, active);
       }
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
@@ -743,11 +743,6 @@ struct PlainShade8 {
       rb = RowPlane(g[0][2], g[2][2], dy);
     }
   }
-  // GouraudAt8 of channel `lane` at offsets dx, dy.
-  GIMBAL_AVX2 __m256 Channel(int lane, __m256 dx, __m256 dy, __m256 invW) const {
-    const float(*g)[8] = planes->p;
-    return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
-  }
   // ShadeGouraud8's bytes (PlaneAt8 in two steps), at offsets dx and dy after Row(dy).
   GIMBAL_AVX2 __attribute__((always_inline)) __m256i At(__m256 dx, __m256 dy) const {
     if constexpr (kShader == Shader8::Flat) return flat;
@@ -757,11 +752,11 @@ struct PlainShade8 {
     __m256 g = _mm256_mul_ps(_mm256_add_ps(rg, _mm256_mul_ps(ag, dx)), invW);
     __m256 b = _mm256_mul_ps(_mm256_add_ps(rb, _mm256_mul_ps(ab, dx)), invW);
     if (!noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
-      r = _mm256_add_ps(r, Channel(5, dx, dy, invW));
-      g = _mm256_add_ps(g, Channel(6, dx, dy, invW));
-      b = _mm256_add_ps(b, Channel(7, dx, dy, invW));
+      r = _mm256_add_ps(r, GouraudAt8(planes->p, 5, dx, dy, invW));
+      g = _mm256_add_ps(g, GouraudAt8(planes->p, 6, dx, dy, invW));
+      b = _mm256_add_ps(b, GouraudAt8(planes->p, 7, dx, dy, invW));
     }
-    const __m256 alpha = opaque ? _mm256_set1_ps(1.0f) : Channel(3, dx, dy, invW);
+    const __m256 alpha = opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(planes->p, 3, dx, dy, invW);
     return PackPixels8({r, g, b, alpha});
   }
 };

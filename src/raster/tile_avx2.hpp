@@ -53,9 +53,9 @@ size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const F
 
 // Draws a plain triangle (FrameMaterial::plain) in one pass, without the visibility buffer:
 // the covered pixels of [x0, x1] x [y0, y1] that pass the depth test take its depth and its
-// colour in `color`, shaded as ShadeTriangleAvx2 would (the scalar reference's bytes). With
-// `ids`, their ids become kNoTriangle: no triangle the shade pass draws owns them any more.
-// Returns how many pixels it drew.
+// colour in `color`, the scalar reference's bytes (`planes`: Gouraud's, `flat`: flat shading's
+// colour). With `ids`, their ids become kNoTriangle: no triangle the shade pass draws owns
+// them any more. Returns how many pixels it drew.
 size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
                      int tileY0, float* depth, uint32_t* color, uint32_t* ids,
                      const GouraudPlanes* planes, const LitColor* flat);
