@@ -119,7 +119,7 @@ GIMBAL_AVX2 int SetupGeometryAvx2(const Geometry8& in, int width, int height, Tr
     for (int e = 0; e < 3; ++e) {
       t.a[e] = A[e][k];
       t.b[e] = B[e][k];
-      t.c[e] = (k % 2 == 0 ? cEven : cOdd)[e][k / 2];
+      t.c[e] = k % 2 == 0 ? cEven[e][k / 2] : cOdd[e][k / 2];
     }
     t.minX = static_cast<int16_t>(bx0[k]);
     t.maxX = static_cast<int16_t>(bx1[k]);
