@@ -802,6 +802,22 @@ GIMBAL_AVX2 inline void StorePass(__m256i pass, __m256i packed, uint32_t* lo, ui
   }
 }
 
+// The pixels `pass` of a plain triangle (DepthPass's) at offsets dx, dy, shaded into `color` at
+// `lo` and `hi` (the two halves' places; with kIds, their ids become kNoTriangle), after
+// PlainShade8's Begin and Row. Returns how many.
+template <Shader8 kShader, bool kIds>
+GIMBAL_AVX2 __attribute__((always_inline)) inline size_t DrawPass(const PlainShade8<kShader>& s,
+                                                                  __m256i pass, __m256 dx,
+                                                                  __m256 dy, uint32_t* color,
+                                                                  uint32_t* ids, size_t lo,
+                                                                  size_t hi) {
+  const int active = Mask(pass);
+  if (active == 0) return 0;
+  StorePass<kIds>(pass, s.At(dx, dy), color + lo, color + hi, kIds ? ids + lo : nullptr,
+                  kIds ? ids + hi : nullptr);
+  return size_t(std::popcount(unsigned(active)));
+}
+
 // A small plain triangle in blocks of 4 x 2 pixels: over the bunny's triangles that takes a
 // fifth fewer groups than rows of 8. Lanes 0 to 3 are row by, 4 to 7 row by + 1. Blocks start
 // at the box's left edge and first row, shifted left and up where they would leave the tile;
@@ -838,7 +854,7 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, i
                     _mm256_set1_ps(0.5f)),
       _mm256_set1_ps(t.refX));
   const __m256 zA = _mm256_set1_ps(t.zA);
-  bool begun = false;
+  s.Begin(t);
   size_t drawn = 0;
   for (int by = by0; by <= ly1; by += 2) {
     __m256i e0 = r[0], e1 = r[1], e2 = r[2];
@@ -850,7 +866,7 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, i
     const __m256 zRow =
         _mm256_setr_m128(_mm_set1_ps(t.z0 + t.zB * dyA), _mm_set1_ps(t.z0 + t.zB * dyB));
     const size_t at = size_t(by) * kTileSize;
-    bool rowBegun = false;
+    s.Row(dy);
     __m256 dx = dx0;
     for (int bx = bx0; bx <= right; bx += 4, dx = _mm256_add_ps(dx, _mm256_set1_ps(4.0f))) {
       const __m256i e = _mm256_or_si256(_mm256_or_si256(e0, e1), e2);
@@ -861,19 +877,7 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, i
       const size_t p = at + size_t(bx);
       const __m256i inside = _mm256_xor_si256(_mm256_srai_epi32(e, 31), _mm256_set1_epi32(-1));
       const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + kTileSize);
-      const int active = Mask(pass);
-      if (active == 0) continue;
-      if (!begun) {
-        s.Begin(t);
-        begun = true;
-      }
-      if (!rowBegun) {
-        s.Row(dy);
-        rowBegun = true;
-      }
-      StorePass<kIds>(pass, s.At(dx, dy), color + p, color + p + kTileSize, ids + p,
-                      ids + p + kTileSize);
-      drawn += size_t(std::popcount(unsigned(active)));
+      drawn += DrawPass<kShader, kIds>(s, pass, dx, dy, color, ids, p, p + kTileSize);
     }
   }
   return drawn;
@@ -889,7 +893,7 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int
   const __m256 lanePx =
       _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(tileX0), Lanes8())),
                     _mm256_set1_ps(0.5f));
-  bool begun = false;
+  s.Begin(t);
   size_t drawn = 0;
   for (int y = y0; y <= y1; ++y) {
     int lo = 0, hi = 0;
@@ -899,7 +903,7 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int
     const size_t row = size_t(y - tileY0) * kTileSize;
     const int l = lo - tileX0, h = hi - tileX0;
     const __m256i loV = _mm256_set1_epi32(l - 1), hiV = _mm256_set1_epi32(h + 1);
-    bool rowBegun = false;
+    s.Row(dy);
     for (int gx = l & ~7; gx <= h; gx += 8) {
       const __m256i gxs = _mm256_add_epi32(_mm256_set1_epi32(gx), Lanes8());
       const __m256i inside =
@@ -909,18 +913,7 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int
           _mm256_sub_ps(_mm256_add_ps(lanePx, _mm256_set1_ps(float(gx))), _mm256_set1_ps(t.refX));
       const size_t p = row + size_t(gx);
       const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + 4);
-      const int active = Mask(pass);
-      if (active == 0) continue;
-      if (!begun) {
-        s.Begin(t);
-        begun = true;
-      }
-      if (!rowBegun) {
-        s.Row(dy);
-        rowBegun = true;
-      }
-      StorePass<kIds>(pass, s.At(dx, dy), color + p, color + p + 4, ids + p, ids + p + 4);
-      drawn += size_t(std::popcount(unsigned(active)));
+      drawn += DrawPass<kShader, kIds>(s, pass, dx, dy, color, ids, p, p + 4);
     }
   }
   return drawn;

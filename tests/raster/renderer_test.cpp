@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -60,6 +61,27 @@ point3 PixelOnPlane(int px, int py, float distance) {
 }
 
 int Channel(uint32_t p, int c) { return int((p >> (8 * c)) & 0xFFu); }
+
+// Renders `s` from `v` with the scalar tile stage (into `scalar`), then with each SIMD level this
+// CPU has: each must write the same pixels, and with `depth` the same depth buffer. `what` names
+// the case in a failure.
+void ExpectSimdGivesScalarBytes(const Scene& s, const View& v, RenderOptions o, bool depth,
+                                const std::string& what, Image& scalar) {
+  ImageF depthScalar;
+  o.simd = SimdLevel::Scalar;
+  Renderer(o).Render(s, v, scalar, depth ? &depthScalar : nullptr);
+  for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
+    if (!IsSupported(level)) continue;
+    o.simd = level;
+    Image simd;
+    ImageF depthSimd;
+    Renderer(o).Render(s, v, simd, depth ? &depthSimd : nullptr);
+    ASSERT_EQ(simd.pixels, scalar.pixels) << what << ToString(level);
+    if (depth) {
+      ASSERT_EQ(depthSimd.data, depthScalar.data) << what << ToString(level);
+    }
+  }
+}
 
 void ExpectPixel(uint32_t p, double r, double g, double b, int tolerance = 1) {
   EXPECT_NEAR(Channel(p, 0), std::round(std::clamp(r, 0.0, 1.0) * 255.0), tolerance);
@@ -653,21 +675,10 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       o.width = 301;
       o.height = 163;
       o.textures = textures;
-      const View v = MakeView(s.cameras.front(), o.width, o.height);
       Image scalar;
-      ImageF depthScalar;
-      o.simd = SimdLevel::Scalar;
-      Renderer(o).Render(s, v, scalar, &depthScalar);
-      for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
-        if (!IsSupported(level)) continue;
-        o.simd = level;
-        Image simd;
-        ImageF depthSimd;
-        Renderer(o).Render(s, v, simd, &depthSimd);
-        ASSERT_EQ(simd.pixels, scalar.pixels)
-            << name << ", shading " << int(sh) << ", " << ToString(level);
-        ASSERT_EQ(depthSimd.data, depthScalar.data);
-      }
+      ExpectSimdGivesScalarBytes(s, MakeView(s.cameras.front(), o.width, o.height), o, true,
+                                 std::string(name) + ", shading " + std::to_string(int(sh)) + ", ",
+                                 scalar);
     };
     // Every shading model with textures, then flat and Gouraud without (Gouraud's specular
     // folded into the diffuse colour per vertex, most triangles then with none to interpolate).
@@ -725,20 +736,12 @@ TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes)
     RenderOptions o = Options(sh, 2);
     o.width = 301;
     o.height = 191;
-    const View v = MakeView(FrontCamera(), o.width, o.height);
     Image scalar;
-    o.simd = SimdLevel::Scalar;
-    Renderer(o).Render(s, v, scalar);
+    ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), o.width, o.height), o, false,
+                               "shading " + std::to_string(int(sh)) + ", ", scalar);
     size_t lit = 0;  // the specular shows
     for (const uint32_t p : scalar.pixels) lit += Channel(p, 2) > 200 ? 1 : 0;
     EXPECT_GT(lit, 100u);
-    for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
-      if (!IsSupported(level)) continue;
-      o.simd = level;
-      Image simd;
-      Renderer(o).Render(s, v, simd);
-      ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh) << ", " << ToString(level);
-    }
   }
 }
 
@@ -783,20 +786,9 @@ TEST(Renderer, PlainTrianglesDrawnWholeAndTexturedOnesTakePixelsFromEachOtherEit
     o.cull = CullMode::None;
     o.width = 203;
     o.height = 141;
-    const View v = MakeView(FrontCamera(), o.width, o.height);
     Image scalar;
-    ImageF depthScalar;
-    o.simd = SimdLevel::Scalar;
-    Renderer(o).Render(s, v, scalar, &depthScalar);
-    for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
-      if (!IsSupported(level)) continue;
-      o.simd = level;
-      Image simd;
-      ImageF depthSimd;
-      Renderer(o).Render(s, v, simd, &depthSimd);
-      ASSERT_EQ(simd.pixels, scalar.pixels) << "shading " << int(sh) << ", " << ToString(level);
-      ASSERT_EQ(depthSimd.data, depthScalar.data);
-    }
+    ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), o.width, o.height), o, true,
+                               "shading " + std::to_string(int(sh)) + ", ", scalar);
   }
 }
 
@@ -849,21 +841,12 @@ TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
   s.ambient = color4(0, 0, 0, 1);
   RenderOptions o = Options(Shading::Gouraud);
   o.cull = CullMode::None;
-  o.simd = SimdLevel::Scalar;
-  const View v = MakeView(FrontCamera(), kW, kH);
   Image scalar;
-  Renderer(o).Render(s, v, scalar);
+  ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), kW, kH), o, false, "", scalar);
   size_t distinct = 0;
   for (size_t i = 1; i < scalar.pixels.size(); ++i)
     distinct += scalar.pixels[i] != scalar.pixels[i - 1];
   EXPECT_GT(distinct, size_t(kW * kH / 4));  // small triangles everywhere
-  for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
-    if (!IsSupported(level)) continue;
-    o.simd = level;
-    Image simd;
-    Renderer(o).Render(s, v, simd);
-    ASSERT_EQ(simd.pixels, scalar.pixels) << ToString(level);
-  }
 }
 
 TEST(Renderer, BadGeometryIsSkippedNotDrawnOrCrashed) {
