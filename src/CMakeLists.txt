@@ -13,6 +13,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(gimbal
   core/check.cpp
   core/cpu.cpp
+  core/thread_pool.cpp
   core/version.cpp
   math/aabb3.cpp
   math/batch.cpp
@@ -41,7 +42,6 @@ add_library(gimbal
   raster/setup_avx2.cpp
   raster/tile_avx2.cpp
   raster/renderer.cpp
-  raster/thread_pool.cpp
 )
 add_library(gimbal::gimbal ALIAS gimbal)
 target_include_directories(gimbal PUBLIC

@@ -297,7 +297,7 @@ Action SetupRender(CLI::App& app) {
   app.add_option("--ambient", o->ambient, "Global ambient R,G,B (default: the scene's)");
   app.add_option("--background", o->background, "Background R,G,B")->capture_default_str();
   app.add_option("--cull", o->cull, "Cull none, cw or ccw (screen winding)")->capture_default_str();
-  app.add_option("--threads", o->threads, "Threads (0: all cores)")->capture_default_str();
+  app.add_option("--threads", o->threads, "Threads (0: the cores this process may run on)")->capture_default_str();
   app.add_option("--frames", o->frames, "Render N times, for timing")->capture_default_str();
   app.add_option("--stats", o->stats, "Write statistics as JSON to this file");
   app.add_option("--depth", o->depthOut, "Write the z-buffer of the first model as PFM");

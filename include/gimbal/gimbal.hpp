@@ -3,6 +3,7 @@
 
 #include "gimbal/core/check.hpp"
 #include "gimbal/core/cpu.hpp"
+#include "gimbal/core/thread_pool.hpp"
 #include "gimbal/core/version.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/io/load_scene.hpp"

@@ -11,12 +11,12 @@
 
 #include "frame.hpp"
 #include "gimbal/core/check.hpp"
+#include "gimbal/core/thread_pool.hpp"
 #include "gimbal/math/batch.hpp"
 #include "setup.hpp"
 #include "shade_sse2.hpp"
 #include "shaders.hpp"
 #include "streaming.hpp"
-#include "thread_pool.hpp"
 #include "tile_avx2.hpp"
 
 namespace gimbal {
@@ -35,7 +35,7 @@ using detail::kSubPixel;
 using detail::kSubPixelBits;
 using detail::kTileShift;
 using detail::kTileSize;
-constexpr uint32_t kVertexChunk = 8192;                  // vertices per vertex-stage task
+constexpr uint32_t kVertexChunk = 2048;                  // vertices per vertex-stage task
 constexpr uint32_t kTriangleChunk = 8192;                // input triangles per setup task
 constexpr uint32_t kChunkVertices = 3 * kTriangleChunk;  // at most, per chunk
 constexpr uint16_t kNoSlot = 0xFFFF;                     // Chunk::slots: an index out of range
@@ -240,7 +240,7 @@ struct Renderer::Impl {
     // The vertex stage's view-space positions and normals. Aligned to a cache line: the batch
     // kernels take single points up to their output's first aligned one, rounded unlike their
     // fused multiply-adds, so every worker's buffer must start alike (tasks start at multiples
-    // of 64 points, BalancedStep) for a vertex's colour not to depend on the worker.
+    // of 64 points) for a vertex's colour not to depend on the worker.
     alignas(64) std::array<point3, kVertexChunk> a, b;
     std::vector<point4> clip;          // the current chunk's vertices (Chunk::vertices)
     std::vector<ScreenVertex> screen;  // and their projections
@@ -296,7 +296,7 @@ struct Renderer::Impl {
   LitColor FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
                      uint32_t i2) const;
 
-  detail::ThreadPool pool;
+  ThreadPool pool;
   // Whether this frame writes its triangles, and Gouraud's vertices, with streaming stores
   // (StoreChooser). Those are read by the tiles on every core, and the next frame writes them
   // again: plain stores must first take each line back from the core that read it. Where the
@@ -333,20 +333,6 @@ struct Renderer::Impl {
 };
 
 namespace {
-
-// How many of `total` items each task takes, at most `limit` and a multiple of `multiple` (or
-// all of them): as evenly as the tasks allow, in a count the `threads` share equally when there
-// is more than one task. The bunny's vertices made four full tasks and a half one, and one
-// thread waited for the other at the end of the vertex stage (0.8 % of its frame). (Setup
-// chunks so balanced were slower: their costs differ with how many triangles they cull.)
-uint32_t BalancedStep(uint32_t total, uint32_t limit, uint32_t multiple, int threads) {
-  uint32_t tasks = (total + limit - 1) / limit;
-  if (tasks <= 1) return std::max(total, 1u);
-  const auto t = static_cast<uint32_t>(threads);
-  tasks = (tasks + t - 1) / t * t;
-  const uint32_t step = (total + tasks - 1) / tasks;
-  return std::min(limit, (step + multiple - 1) / multiple * multiple);
-}
 
 // The material index a chunk uses for a mesh range: the default material sits after the
 // scene's.
@@ -399,11 +385,12 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     const auto id = static_cast<uint32_t>(instances.size());
     instances.push_back(w);
     const auto n = static_cast<uint32_t>(mesh.positions.size());
-    // Whole SIMD batches: the batch kernels' tails round differently (fused multiply-adds in
-    // their bodies), so each vertex keeps its place whatever the thread count.
-    const uint32_t vertexStep = BalancedStep(n, kVertexChunk, 64, pool.Size());
-    for (uint32_t b = 0; b < n; b += vertexStep)
-      vertexTasks.push_back({id, b, std::min(n, b + vertexStep)});
+    // Tasks of a fixed size, whatever the thread count, and whole SIMD batches: the batch
+    // kernels' tails round differently (fused multiply-adds in their bodies), so each vertex
+    // keeps its place in its batch.
+    static_assert(kVertexChunk % 64 == 0);
+    for (uint32_t b = 0; b < n; b += kVertexChunk)
+      vertexTasks.push_back({id, b, std::min(n, b + kVertexChunk)});
     vertexCount += n;
 
     const size_t firstChunk = chunkCount;
@@ -1229,9 +1216,7 @@ bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
   GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
                options.height <= kMaxSide);
-  int threads = options.threads;
-  if (threads <= 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  impl_ = std::make_unique<Impl>(threads);
+  impl_ = std::make_unique<Impl>(options.threads > 0 ? options.threads : AvailableCores());
 }
 
 Renderer::~Renderer() = default;

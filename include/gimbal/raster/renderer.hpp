@@ -48,7 +48,7 @@ struct RenderOptions {
   Shading shading = Shading::Gouraud;
   CullMode cull = CullMode::CCW;
   color4 background = color4::Black;
-  int threads = 0;  // 0: every hardware thread
+  int threads = 0;  // 0: the cores this process may run on (AvailableCores)
   LightingOptions lighting;
   bool textures = true;  // diffuse textures and lightmaps
   // The tile stage's instruction set: SSE2 (four pixels at a time), AVX2 and up (eight), or the
