@@ -1,14 +1,15 @@
 # gimbal's two commands:
 #   make run    install what is missing, build, run the main job on the built-in default
-#   make test   install, build, run every test (release, then ASan + UBSan), check the install
-# and helpers: make build, make asan, make consumer, make fuzz, make bench, make format(-check),
+#   make test   install, build, run every test (release, then ASan + UBSan, then the threaded
+#               ones under TSan), check the install
+# and helpers: make build, make asan, make tsan, make consumer, make fuzz, make bench, make format(-check),
 # make clean.
 
 JOBS ?= $(shell nproc)
 FUZZ_SECONDS ?= 20
 CMAKE_BUILD = cmake --build --preset
 
-.PHONY: data all run test build asan consumer fuzz bench format format-check clean bootstrap
+.PHONY: data all run test build asan tsan consumer fuzz bench format format-check clean bootstrap
 
 all: build
 
@@ -31,6 +32,7 @@ test: build data
 	ctest --preset release -j $(JOBS)
 	$(MAKE) --no-print-directory format-check
 	$(MAKE) --no-print-directory asan
+	$(MAKE) --no-print-directory tsan
 	$(MAKE) --no-print-directory consumer
 	$(MAKE) --no-print-directory fuzz
 
@@ -38,6 +40,12 @@ asan: bootstrap data
 	@cmake --preset asan >/dev/null
 	@$(CMAKE_BUILD) asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
+
+# The scheduler's tests and the renderer's, which run it with several threads.
+tsan: bootstrap data
+	@cmake --preset tsan >/dev/null
+	@$(CMAKE_BUILD) tsan -j $(JOBS)
+	ctest --preset tsan -j $(JOBS)
 
 consumer: build
 	scripts/check-consumer build/release
