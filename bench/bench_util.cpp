@@ -73,7 +73,7 @@ int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
     const auto a = reporter.medians.find(r.numerator), b = reporter.medians.find(r.denominator);
     if (a == reporter.medians.end() || b == reporter.medians.end()) continue;
     const double ratio = a->second / b->second;
-    std::printf("  %-48s %7.3f", r.label.c_str(), ratio);
+    std::printf("  %-60s %7.3f", r.label.c_str(), ratio);
     if (r.target > 0.0)
       std::printf("   (target <= %.2f: %s)", r.target, ratio <= r.target ? "met" : "NOT met");
     std::printf("\n");

@@ -5,15 +5,21 @@
 //               with lightmaps;
 //   trivial     one small triangle at 1920x1080 against the memory-bandwidth cost of clearing
 //               a colour and a depth buffer and writing the frame (std::fill of both).
-// Times are per frame; Mesa's include glFinish, gimbal's the whole Render call.
+// Times are per frame; Mesa's include glFinish, gimbal's the whole Render call. The bunny is
+// also drawn by gimbal with 1 and 4 threads, and the "loaded" cases draw the same frames while a
+// thread of this program spins on one core, as another program would take it: the renderers
+// must not slow down with more threads than the free cores.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include "bench_util.hpp"
 #include "gimbal/io/load_scene.hpp"
@@ -24,7 +30,8 @@ namespace {
 
 using namespace gimbal;
 
-constexpr int kThreads = 2;
+constexpr int kThreads = 2;                  // both renderers, unless a case says otherwise
+constexpr int kGimbalThreads[] = {1, 2, 4};  // the bunny's thread counts
 const std::string kBunny = GIMBAL_DATA_DIR "/usr/share/glmark2/models/bunny.obj";
 const std::string kLevel =
     GIMBAL_DATA_DIR "/usr/share/games/openarena/baseoa/pak1-maps.pk3:maps/ctf_inyard.bsp";
@@ -38,7 +45,7 @@ struct Case {
   View view;
   std::vector<Light> lights;
   color4 ambient;
-  std::unique_ptr<Renderer> gimbal;
+  std::map<int, std::unique_ptr<Renderer>> gimbal;  // by thread count
   std::unique_ptr<peers::OsmesaRenderer> mesa;
   peers::MesaView mesaView;
   Image image;
@@ -48,8 +55,10 @@ struct Case {
     o.width = Width();
     o.height = Height();
     o.shading = shading;
-    o.threads = kThreads;
-    gimbal = std::make_unique<Renderer>(o);
+    for (int threads : kGimbalThreads) {
+      o.threads = threads;
+      gimbal[threads] = std::make_unique<Renderer>(o);
+    }
     view = MakeView(camera, o.width, o.height);
     mesa = std::make_unique<peers::OsmesaRenderer>(o.width, o.height, kThreads);
     mesa->Upload(scene);
@@ -57,7 +66,9 @@ struct Case {
     mesaView.view = view.view;
     mesaView.projection = view.projection;
   }
-  void DrawGimbal() { gimbal->Render(scene, view, lights, ambient, image); }
+  void DrawGimbal(int threads = kThreads) {
+    gimbal.at(threads)->Render(scene, view, lights, ambient, image);
+  }
   void DrawMesa() { mesa->Draw(mesaView); }
 };
 
@@ -108,13 +119,35 @@ Case& Trivial() {
   return c;
 }
 
-// Frames of one case through one renderer, with the triangle rate.
-template <Case& (*Get)(), bool Gimbal>
-void Draw(benchmark::State& state) {
-  Case& c = Get();
+// A thread that keeps one core busy while it lives, as another program would.
+class BusyCore {
+ public:
+  BusyCore()
+      : thread_([this] {
+          while (!stop_.load(std::memory_order_relaxed)) {
+          }
+        }) {}
+  ~BusyCore() {
+    stop_.store(true);
+    thread_.join();
+  }
+  BusyCore(const BusyCore&) = delete;
+  BusyCore& operator=(const BusyCore&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// Frames of one case through one renderer (gimbal with `threads`, or llvmpipe for 0), with the
+// triangle rate; `loaded`: while a BusyCore spins.
+void Draw(benchmark::State& state, Case& (*get)(), int threads, bool loaded) {
+  Case& c = get();
+  std::unique_ptr<BusyCore> busy;
+  if (loaded) busy = std::make_unique<BusyCore>();
   for (auto _ : state) {
-    if constexpr (Gimbal) {
-      c.DrawGimbal();
+    if (threads > 0) {
+      c.DrawGimbal(threads);
     } else {
       c.DrawMesa();
     }
@@ -136,24 +169,24 @@ void TrivialClearAndWrite(benchmark::State& state) {
   }
 }
 
-BENCHMARK(Draw<Bunny, true>)->Name("bunny/gimbal")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(Draw<Bunny, false>)->Name("bunny/llvmpipe")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(Draw<Level, true>)
-    ->Name("ctf_inyard/gimbal")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(Draw<Level, false>)
-    ->Name("ctf_inyard/llvmpipe")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(Draw<Trivial, true>)
-    ->Name("trivial/gimbal")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(TrivialClearAndWrite)
-    ->Name("trivial/clear_and_write")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+void RegisterAll() {
+  auto add = [](const std::string& name, auto fn, auto... args) {
+    benchmark::RegisterBenchmark(name.c_str(), fn, args...)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  };
+  for (const bool loaded : {false, true}) {
+    const std::string prefix = loaded ? "loaded_" : "";
+    for (int threads : kGimbalThreads)
+      add(prefix + "bunny/gimbal" + (threads == kThreads ? "" : "_t" + std::to_string(threads)),
+          Draw, Bunny, threads, loaded);
+    add(prefix + "bunny/llvmpipe", Draw, Bunny, 0, loaded);
+    add(prefix + "ctf_inyard/gimbal", Draw, Level, kThreads, loaded);
+    add(prefix + "ctf_inyard/llvmpipe", Draw, Level, 0, loaded);
+  }
+  add("trivial/gimbal", Draw, Trivial, kThreads, false);
+  add("trivial/clear_and_write", TrivialClearAndWrite);
+}
 
 // Both renderers drew the same picture: PSNR over the whole frame.
 bool Validate() {
@@ -163,6 +196,17 @@ bool Validate() {
   }
   bool ok = true;
   auto check = [&](const char* name, Case& c, double minimum) {
+    // Every thread count draws the same bytes.
+    c.DrawGimbal(kGimbalThreads[0]);
+    const Image first = c.image;
+    for (int threads : kGimbalThreads) {
+      c.DrawGimbal(threads);
+      if (c.image.pixels != first.pixels) {
+        std::printf("%-11s gimbal's image with %d threads differs from that with %d\n", name,
+                    threads, kGimbalThreads[0]);
+        ok = false;
+      }
+    }
     c.DrawGimbal();
     c.DrawMesa();
     const double psnr = peers::Psnr(c.image, c.mesa->Read());
@@ -180,6 +224,7 @@ bool Validate() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  RegisterAll();
   return gimbal::bench::RunAndReport(
       argc, argv, Validate,
       {{"bunny 1920x1080 Gouraud, 2 threads: gimbal / llvmpipe", "bunny/gimbal", "bunny/llvmpipe",
@@ -187,5 +232,19 @@ int main(int argc, char** argv) {
        {"ctf_inyard 1920x1080 textured, 2 threads: gimbal / llvmpipe", "ctf_inyard/gimbal",
         "ctf_inyard/llvmpipe", 1.0 / 3.0},
        {"trivial frame: gimbal / clear and write", "trivial/gimbal", "trivial/clear_and_write",
-        2.0}});
+        2.0},
+       {"bunny, quiet: gimbal 2 threads / 1 thread", "bunny/gimbal", "bunny/gimbal_t1", 0.65},
+       {"bunny, quiet: gimbal 4 threads / 1 thread", "bunny/gimbal_t4", "bunny/gimbal_t1", 0.0},
+       {"bunny, one core busy: gimbal 2 threads / 1 thread", "loaded_bunny/gimbal",
+        "loaded_bunny/gimbal_t1", 1.0},
+       {"bunny, one core busy: gimbal 4 threads / 1 thread", "loaded_bunny/gimbal_t4",
+        "loaded_bunny/gimbal_t1", 1.15},
+       {"bunny, one core busy, 2 threads: gimbal / llvmpipe", "loaded_bunny/gimbal",
+        "loaded_bunny/llvmpipe", 0.0},
+       {"bunny, llvmpipe 2 threads: one core busy / quiet", "loaded_bunny/llvmpipe",
+        "bunny/llvmpipe", 0.0},
+       {"bunny, gimbal 2 threads: one core busy / quiet", "loaded_bunny/gimbal", "bunny/gimbal",
+        0.0},
+       {"ctf_inyard, one core busy, 2 threads: gimbal / llvmpipe", "loaded_ctf_inyard/gimbal",
+        "loaded_ctf_inyard/llvmpipe", 0.0}});
 }
