@@ -30,6 +30,10 @@ add_library(gimbal
   scene/primitives.cpp
   scene/teapot.cpp
   scene/builtin.cpp
+  # shade: what every renderer shares (lighting, texture sampling, the view, images)
+  shade/image.cpp
+  shade/lighting.cpp
+  shade/view.cpp
   # io: readers and writers (io/*.cpp)
   io/pk3.cpp
   io/quake3.cpp
@@ -38,7 +42,6 @@ add_library(gimbal
   io/mesh_file.cpp
   io/scene_file.cpp
   # raster: the transformation pipeline and the rasterizer
-  raster/lighting.cpp
   raster/setup_avx2.cpp
   raster/tile_avx2.cpp
   raster/renderer.cpp

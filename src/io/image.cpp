@@ -28,12 +28,6 @@ void CheckSize(const std::string& path, int w, int h) {
 
 }  // namespace
 
-Image::Image(int w, int h, uint32_t fill)
-    : width(w), height(h), pixels(size_t(w) * size_t(h), fill) {}
-
-ImageF::ImageF(int w, int h, int c, float fill)
-    : width(w), height(h), channels(c), data(size_t(w) * size_t(h) * size_t(c), fill) {}
-
 void WritePng(const std::string& path, const Image& image) {
   CheckSize(path, image.width, image.height);
   if (image.pixels.size() != size_t(image.width) * size_t(image.height))

@@ -6,7 +6,7 @@
 
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/point3.hpp"
-#include "gimbal/raster/lighting.hpp"
+#include "gimbal/shade/lighting.hpp"
 #include "gimbal/scene/scene.hpp"
 
 namespace gimbal::detail {

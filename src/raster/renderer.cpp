@@ -141,36 +141,6 @@ inline bool CulledArea(int64_t area, CullMode cull) {
 
 }  // namespace
 
-View MakeView(const Camera& camera, int width, int height) {
-  View v;
-  v.view = matrix4::CameraLookAt(camera.eye, camera.target, camera.up);
-  v.projection = matrix4::ProjectionHorizontalFov(camera.fovX, float(width), float(height),
-                                                  camera.zNear, camera.zFar);
-  v.zNear = camera.zNear;
-  v.zFar = camera.zFar;
-  return v;
-}
-
-Camera FramingCamera(const Scene& scene, float fovX, int width, int height) {
-  const aabb3 b = scene.Bounds();
-  Camera c;
-  c.fovX = fovX;
-  if (b.IsEmpty()) return c;
-  const point3 centre = (b.min + b.max) * 0.5f;
-  const point3 half = (b.max - b.min) * 0.5f;
-  const float radius = std::max(half.Mag(), 1e-3f);
-  const float tanX = std::tan(0.5f * fovX);
-  const float tanY = tanX * float(height) / float(width);
-  // The box's front face must fit both ways; its depth adds to the distance.
-  const float distance = std::max(half.x / tanX, half.y / tanY) * 1.08f + half.z + 1e-3f * radius;
-  const point3 dir = point3(0.0f, 0.2f, -1.0f).Normalized();
-  c.target = centre;
-  c.eye = centre + dir * distance;
-  c.zNear = std::max(distance - radius * 1.5f, distance * 1e-3f);
-  c.zFar = distance + radius * 1.5f;
-  return c;
-}
-
 struct Renderer::Impl {
   explicit Impl(int threads)
       : pool(threads), chooser(threads > 1), scratch(static_cast<size_t>(threads)) {

@@ -16,9 +16,10 @@
 #include <cstddef>
 
 #include "frame.hpp"
-#include "gimbal/io/image.hpp"
-#include "gimbal/raster/lighting.hpp"
-#include "texture_sampler.hpp"
+#include "gimbal/shade/image.hpp"
+#include "gimbal/shade/lighting.hpp"
+#include "gimbal/shade/texture_sampler.hpp"
+#include "lane_sampler.hpp"
 
 namespace gimbal::detail {
 

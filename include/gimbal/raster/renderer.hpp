@@ -25,11 +25,12 @@
 #include <vector>
 
 #include "gimbal/core/cpu.hpp"
-#include "gimbal/io/image.hpp"
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/matrix4.hpp"
-#include "gimbal/raster/lighting.hpp"
 #include "gimbal/scene/scene.hpp"
+#include "gimbal/shade/image.hpp"
+#include "gimbal/shade/lighting.hpp"
+#include "gimbal/shade/view.hpp"
 
 namespace gimbal {
 
@@ -56,21 +57,6 @@ struct RenderOptions {
   // GIMBAL_SIMD lowers; never above what the CPU supports.
   std::optional<SimdLevel> simd;
 };
-
-// Where the camera is: world-to-view and projection matrices (row vectors, depth in [0, 1]).
-struct View {
-  matrix4 view;
-  matrix4 projection;
-  float zNear = 0.1f, zFar = 1000.0f;  // for the depth view
-};
-
-// The seed's camera as a View for a width x height image (ProjectionHorizontalFov).
-View MakeView(const Camera& camera, int width, int height);
-
-// A camera looking at the scene's bounds from the front (-z), slightly above, as close as it can
-// while the whole box stays in view; near and far planes hug the box. Used when a scene has no
-// camera of its own.
-Camera FramingCamera(const Scene& scene, float fovX, int width, int height);
 
 struct RenderStats {
   size_t trianglesIn = 0;       // over instances

@@ -1,7 +1,8 @@
-// Texture lookups for the shaders: bilinear filtering inside the mip level nearest to the
-// footprint (GL_LINEAR_MIPMAP_NEAREST), each axis wrapped by the texture's mode. Filtering is
-// done on the 8-bit texels with 8-bit fixed-point weights, two channels per 32-bit operation,
-// as rasterization hardware does it.
+// Texture lookups, the scalar reference every renderer samples with: bilinear filtering inside
+// the mip level nearest to the footprint (GL_LINEAR_MIPMAP_NEAREST), each axis wrapped by the
+// texture's mode. Filtering is done on the 8-bit texels with 8-bit fixed-point weights, two
+// channels per 32-bit operation, as rasterization hardware does it. The rasterizer's SIMD
+// samplers mirror these functions byte for byte (its tests compare them).
 #pragma once
 
 #include <algorithm>
@@ -12,7 +13,7 @@
 #include "gimbal/math/color.hpp"
 #include "gimbal/scene/scene.hpp"
 
-namespace gimbal::detail {
+namespace gimbal {
 
 inline int WrapCoord(int i, int n, WrapMode mode) {
   if (mode == WrapMode::Repeat) {
@@ -92,44 +93,6 @@ inline TexelQuad FetchQuad(const Texture& tex, const Texture::Level& l, float u,
   return {row0[xa], row0[xb], row1[xa], row1[xb], fx & 0xFF, fy & 0xFF};
 }
 
-// Whether the SIMD samplers can address level `l` across the lanes: a power-of-two row length
-// (a shift) and, per axis, repeat over a power of two (a mask) or clamp.
-inline bool LaneAddressable(const Texture& tex, const Texture::Level& l) {
-  auto axis = [](WrapMode mode, int n) {
-    return mode == WrapMode::Clamp || (mode == WrapMode::Repeat && (n & (n - 1)) == 0);
-  };
-  return (l.width & (l.width - 1)) == 0 && axis(tex.wrapU, l.width) && axis(tex.wrapV, l.height);
-}
-
-// The SIMD samplers' fallback, lane by lane: each active lane's texel quad in its own level;
-// the others read texel 0 of level 0 with weights 0.
-template <int N>
-struct LaneQuads {
-  alignas(32) uint32_t t00[N], t10[N], t01[N], t11[N];
-  alignas(32) int32_t ax[N], ay[N];
-};
-
-template <int N>
-inline void FetchLanes(const Texture& tex, const int32_t* level, const float* u, const float* v,
-                       int active, LaneQuads<N>& q) {
-  for (int i = 0; i < N; ++i) {
-    const TexelQuad p = (active & (1 << i)) != 0
-                            ? FetchQuad(tex, tex.levels[size_t(level[i])], u[i], v[i])
-                            : TexelQuad{tex.levels[0].texels[0],
-                                        tex.levels[0].texels[0],
-                                        tex.levels[0].texels[0],
-                                        tex.levels[0].texels[0],
-                                        0,
-                                        0};
-    q.t00[i] = p.t00;
-    q.t10[i] = p.t10;
-    q.t01[i] = p.t01;
-    q.t11[i] = p.t11;
-    q.ax[i] = p.ax;
-    q.ay[i] = p.ay;
-  }
-}
-
 // `dudx` ... are the texture coordinate derivatives per pixel (in [0, 1] units). Returns the
 // filtered texel, bytes R, G, B, A.
 inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, float dvdx,
@@ -144,4 +107,4 @@ inline uint32_t SampleTexel(const Texture& tex, float u, float v, float dudx, fl
   return LerpTexel(LerpTexel(q.t00, q.t10, ax), LerpTexel(q.t01, q.t11, ax), ay);
 }
 
-}  // namespace gimbal::detail
+}  // namespace gimbal

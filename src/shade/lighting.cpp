@@ -1,4 +1,4 @@
-#include "gimbal/raster/lighting.hpp"
+#include "gimbal/shade/lighting.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // Direct3D 9 lighting: each light type and each material term against values worked out by
 // hand (in double precision) from the formulas in REFERENCE.md.
-#include "gimbal/raster/lighting.hpp"
+#include "gimbal/shade/lighting.hpp"
 
 #include <cmath>
 
