@@ -10,11 +10,57 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-add_library(gimbal
+# One target per module. The layering is the table under "Modules and their layering" in
+# CONVENTIONS.md, read here: each module's sources see the headers of its own module and of the
+# modules its row names, and no others. The headers all live in include/gimbal/<module>/, so each
+# module compiles against a folder of its own, build/layers/<module>/gimbal/, holding links to
+# just those modules' header folders: an include of a module above it does not compile. The
+# modules are object libraries; libgimbal (gimbal::gimbal) is all of them in one archive, the
+# one target users link and install. (scripts/check-layering, a test, checks relative includes.)
+file(READ ${PROJECT_SOURCE_DIR}/CONVENTIONS.md _conventions)
+string(FIND "${_conventions}" "## Modules and their layering" _at)
+if(_at LESS 0)
+  message(FATAL_ERROR "CONVENTIONS.md has no section 'Modules and their layering'")
+endif()
+string(SUBSTRING "${_conventions}" ${_at} -1 _section)
+string(FIND "${_section}" "\n## " _end)
+string(SUBSTRING "${_section}" 0 ${_end} _section)
+string(REGEX MATCHALL "\n\\| [a-z]+ \\|[^|\n]*\\|" _rows "${_section}")
+foreach(_row ${_rows})
+  string(REGEX REPLACE "^\n\\| ([a-z]+) \\|([^|]*)\\|$" "\\1" _name "${_row}")
+  string(REGEX REPLACE "^\n\\| ([a-z]+) \\|([^|]*)\\|$" "\\2" _below "${_row}")
+  string(REGEX REPLACE "[ ,]+" ";" _below "${_below}")
+  list(REMOVE_ITEM _below "")
+  set(GIMBAL_LAYER_${_name} ${_below})
+  list(APPEND _layered ${_name})
+endforeach()
+
+set(GIMBAL_MODULES)
+function(gimbal_module name)
+  cmake_parse_arguments(M "" "" "SOURCES" ${ARGN})
+  if(NOT name IN_LIST _layered)
+    message(FATAL_ERROR "module ${name} is not in CONVENTIONS.md's layering table")
+  endif()
+  set(layer ${PROJECT_BINARY_DIR}/layers/${name})
+  file(REMOVE_RECURSE ${layer})
+  file(MAKE_DIRECTORY ${layer}/gimbal)
+  foreach(m ${name} ${GIMBAL_LAYER_${name}})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/gimbal/${m} ${layer}/gimbal/${m} SYMBOLIC)
+  endforeach()
+  add_library(gimbal_${name} OBJECT ${M_SOURCES})
+  target_include_directories(gimbal_${name} PRIVATE ${layer} ${PROJECT_BINARY_DIR}/include)
+  target_compile_features(gimbal_${name} PRIVATE cxx_std_20)
+  set_target_properties(gimbal_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  gimbal_warnings(gimbal_${name})
+  set(GIMBAL_MODULES ${GIMBAL_MODULES} ${name} PARENT_SCOPE)
+endfunction()
+
+gimbal_module(core SOURCES
   core/check.cpp
   core/cpu.cpp
   core/thread_pool.cpp
-  core/version.cpp
+  core/version.cpp)
+gimbal_module(math SOURCES
   math/aabb3.cpp
   math/batch.cpp
   math/batch_avx2.cpp
@@ -25,34 +71,44 @@ add_library(gimbal
   math/matrix4_avx2.cpp
   math/plane3.cpp
   math/point3.cpp
-  math/quat.cpp
+  math/quat.cpp)
+gimbal_module(scene SOURCES
   scene/scene.cpp
   scene/primitives.cpp
   scene/teapot.cpp
-  scene/builtin.cpp
-  # shade: what every renderer shares (lighting, texture sampling, the view, images)
+  scene/builtin.cpp)
+# shade: what every renderer shares (lighting, texture sampling, the view, images).
+gimbal_module(shade SOURCES
   shade/image.cpp
   shade/lighting.cpp
-  shade/view.cpp
-  # io: readers and writers (io/*.cpp)
+  shade/view.cpp)
+# io: reading and writing files.
+gimbal_module(io SOURCES
   io/pk3.cpp
   io/quake3.cpp
   io/image.cpp
   io/load_scene.cpp
   io/mesh_file.cpp
-  io/scene_file.cpp
-  # raster: the transformation pipeline and the rasterizer
+  io/scene_file.cpp)
+target_link_libraries(gimbal_io PRIVATE PkgConfig::LIBZIP PkgConfig::STB assimp::assimp
+                                        nlohmann_json::nlohmann_json)
+# raster: the transformation pipeline and the rasterizer.
+gimbal_module(raster SOURCES
   raster/setup_avx2.cpp
   raster/tile_avx2.cpp
-  raster/renderer.cpp
-)
+  raster/renderer.cpp)
+
+set(_objects)
+foreach(m ${GIMBAL_MODULES})
+  list(APPEND _objects $<TARGET_OBJECTS:gimbal_${m}>)
+endforeach()
+add_library(gimbal STATIC ${_objects})
 add_library(gimbal::gimbal ALIAS gimbal)
+set_target_properties(gimbal PROPERTIES LINKER_LANGUAGE CXX)
 target_include_directories(gimbal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(gimbal PUBLIC cxx_std_20)
-set_target_properties(gimbal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(gimbal PRIVATE PkgConfig::LIBZIP PkgConfig::STB assimp::assimp
                                      nlohmann_json::nlohmann_json)
-gimbal_warnings(gimbal)

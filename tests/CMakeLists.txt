@@ -28,3 +28,7 @@ if(GIMBAL_BUILD_APPS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:gimbal_cli>
                    ${PROJECT_SOURCE_DIR}/data-cache/root)
 endif()
+
+# No module includes a module above it (the layering table in CONVENTIONS.md).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering.includes COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check-layering)
