@@ -6,8 +6,8 @@
 
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/point3.hpp"
-#include "gimbal/shade/lighting.hpp"
 #include "gimbal/scene/scene.hpp"
+#include "gimbal/shade/lighting.hpp"
 
 namespace gimbal::detail {
 
@@ -31,8 +31,8 @@ struct FrameMaterial {
   SurfaceColors colors;
   const Texture* texture = nullptr;   // diffuse, with uv0
   const Texture* lightmap = nullptr;  // with uv1; such materials are not lit (baked light)
-  bool vertexDiffuse = false;         // D3DMCS_COLOR1: the mesh's vertex colours are Cd
-  bool alphaTest = false;             // the diffuse texture's alpha decides coverage
+  bool vertexDiffuse = false;  // D3DMCS_COLOR1: the mesh's vertex colours are Cd (Phong reads it)
+  bool alphaTest = false;      // the diffuse texture's alpha decides coverage
   bool plain = false;          // no texture or lightmap in use: nothing to sample, only lit colours
   uint32_t emissiveBytes = 0;  // lightmapped: the emissive colour as bytes (alpha 0)
 };

@@ -285,8 +285,9 @@ struct Renderer::Impl {
   std::vector<InstanceWork> instances;
   std::vector<VertexTask> vertexTasks;
   std::vector<Varying> varyings;
-  std::vector<int32_t> vertexMaterial;   // mixed instances: -1 where no triangle uses it
-  std::vector<FrameMaterial> materials;  // the scene's, then the default one
+  std::vector<int32_t> vertexMaterial;  // mixed instances: -1 where no triangle uses it
+  // The scene's, then the default one; then all of them again for meshes with vertex colours.
+  std::vector<FrameMaterial> materials;
   std::vector<Chunk> chunks;
   size_t chunkCount = 0;
   std::vector<WorkerScratch> scratch;
@@ -305,10 +306,12 @@ struct Renderer::Impl {
 namespace {
 
 // The material index a chunk uses for a mesh range: the default material sits after the
-// scene's.
-int32_t MaterialSlot(int material, size_t sceneMaterials) {
-  return material >= 0 && size_t(material) < sceneMaterials ? material
-                                                            : static_cast<int32_t>(sceneMaterials);
+// scene's, and a mesh with vertex colours uses the copies after those (vertexColors), whose
+// FrameMaterial::vertexDiffuse is set.
+int32_t MaterialSlot(int material, size_t sceneMaterials, bool vertexColors) {
+  const size_t slot =
+      material >= 0 && size_t(material) < sceneMaterials ? size_t(material) : sceneMaterials;
+  return static_cast<int32_t>(vertexColors ? slot + sceneMaterials + 1 : slot);
 }
 
 }  // namespace
@@ -317,8 +320,10 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
                              const color4& ambient, const RenderOptions& options) {
   rig.Set(lights, ambient, view.view, options.lighting);
 
-  materials.resize(scene.materials.size() + 1);
-  for (size_t i = 0; i <= scene.materials.size(); ++i) {
+  // Each material twice (MaterialSlot): as it is, then for meshes with vertex colours.
+  const size_t slots = scene.materials.size() + 1;
+  materials.resize(2 * slots);
+  for (size_t i = 0; i < slots; ++i) {
     static const Material kDefault;
     const Material& m = i < scene.materials.size() ? scene.materials[i] : kDefault;
     FrameMaterial& f = materials[i];
@@ -330,10 +335,12 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     };
     f.texture = texture(m.diffuseTexture);
     f.lightmap = texture(m.lightmap);
-    f.vertexDiffuse = false;
+    f.vertexDiffuse = false;  // set in the copy for meshes with vertex colours
     f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
     f.plain = !options.textures || (f.texture == nullptr && f.lightmap == nullptr);
     f.emissiveBytes = Image::Pack(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
+    materials[slots + i] = f;
+    materials[slots + i].vertexDiffuse = true;
   }
 
   // Instances, their vertex ranges in the frame arrays, and the setup chunks.
@@ -364,8 +371,9 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     vertexCount += n;
 
     const size_t firstChunk = chunkCount;
+    const bool vertexColors = mesh.colors.size() == mesh.positions.size();
     auto addChunks = [&](uint32_t firstTri, uint32_t triCount, int material) {
-      const int32_t slot = MaterialSlot(material, scene.materials.size());
+      const int32_t slot = MaterialSlot(material, scene.materials.size(), vertexColors);
       int32_t& sole = instances.back().soleMaterial;
       sole = sole == kNoMaterial || sole == slot ? slot : kMixed;
       while (triCount > 0) {

@@ -192,7 +192,7 @@ TEST(Renderer, PointAndSpotLightsWithSpecularByHandPerPixel) {
   }
 }
 
-TEST(Renderer, GouraudInterpolatesVertexColoursAndPhongLightsPixels) {
+TEST(Renderer, GouraudLightsVerticesAndPhongLightsPixels) {
   // A point light close to a coarse quad: per-pixel lighting peaks under the light, per-vertex
   // lighting cannot (the vertices are far from it), so the two differ there.
   Material m;
@@ -214,6 +214,89 @@ TEST(Renderer, GouraudInterpolatesVertexColoursAndPhongLightsPixels) {
   const uint32_t c = phong.At(kW / 2, kH / 2);
   EXPECT_GE(Channel(c, 0), 200);  // 0.8 * 1 / 1^2 = 0.8 under the light
   EXPECT_LE(Channel(gouraud.At(kW / 2, kH / 2), 0), 5);
+}
+
+TEST(Renderer, VertexColoursAreTheDiffuseColourInEveryModel) {
+  // Two quads of one material side by side, the left with a random colour at every vertex, the
+  // right with none, lit head-on by a directional light (N.L = 1, no ambient or specular): the
+  // left shows its vertex colours (Direct3D's D3DMCS_COLOR1), interpolated by Gouraud and Phong
+  // and averaged per triangle by flat shading; the right keeps the material's diffuse colour.
+  constexpr float kDistance = 6.0f;
+  Material m;
+  m.diffuse = color4(0.3f, 0.3f, 0.3f, 1.0f);
+  Scene s;
+  s.materials.push_back(m);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Mesh coloured = Plane(4.0f, 6.0f, 2, 2, 0);
+  for (size_t i = 0; i < coloured.positions.size(); ++i)
+    coloured.colors.push_back(color4(unit(rng), unit(rng), unit(rng), 1.0f));
+  s.meshes.push_back(coloured);
+  s.meshes.push_back(Plane(4.0f, 6.0f, 2, 2, 0));
+  const matrix4 faceCamera = matrix4::XRot(-kPi / 2.0f);
+  s.instances.push_back({0, faceCamera * matrix4::Translation(point3(-2.1f, 0, kDistance))});
+  s.instances.push_back({1, faceCamera * matrix4::Translation(point3(2.1f, 0, kDistance))});
+  s.ambient = color4(0, 0, 0, 1);
+  Light l;
+  l.direction = point3(0, 0, 1);
+  s.lights.push_back(l);
+  const View v = MakeView(FrontCamera(), kW, kH);
+
+  for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+    Image img;
+    Renderer(Options(shading)).Render(s, v, img);
+    int checked[2] = {0, 0}, wrong = 0;
+    for (int py = 0; py < kH; ++py) {
+      for (int px = 0; px < kW; ++px) {
+        const point3 p = PixelOnPlane(px, py, kDistance);
+        for (size_t inst = 0; inst < 2; ++inst) {
+          const Mesh& mesh = s.meshes[inst];
+          const matrix4& world = s.instances[inst].world;
+          for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            const uint32_t i[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+            point3 q[3];
+            for (int k = 0; k < 3; ++k) q[k] = mesh.positions[i[k]] * world;
+            // Barycentrics in the plane of the quad (x, y; z is constant), kept clear of edges.
+            const double d = double(q[1].x - q[0].x) * (q[2].y - q[0].y) -
+                             double(q[2].x - q[0].x) * (q[1].y - q[0].y);
+            const double b1 = (double(p.x - q[0].x) * (q[2].y - q[0].y) -
+                               double(q[2].x - q[0].x) * (p.y - q[0].y)) /
+                              d;
+            const double b2 = (double(q[1].x - q[0].x) * (p.y - q[0].y) -
+                               double(p.x - q[0].x) * (q[1].y - q[0].y)) /
+                              d;
+            const double b[3] = {1.0 - b1 - b2, b1, b2};
+            if (b[0] < 0.02 || b[1] < 0.02 || b[2] < 0.02) continue;
+            double expected[3];
+            for (int c = 0; c < 3; ++c) {
+              if (mesh.colors.empty()) {
+                expected[c] = 0.3;
+                continue;
+              }
+              auto channel = [&](int k) { return double((&mesh.colors[i[k]].r)[c]); };
+              expected[c] = shading == Shading::Flat
+                                ? (channel(0) + channel(1) + channel(2)) / 3.0
+                                : b[0] * channel(0) + b[1] * channel(1) + b[2] * channel(2);
+            }
+            const uint32_t got = img.At(px, py);
+            bool ok = true;
+            for (int c = 0; c < 3; ++c)
+              ok = ok && std::abs(Channel(got, c) - std::round(expected[c] * 255.0)) <= 2.0;
+            if (!ok && wrong++ < 5)
+              ADD_FAILURE() << "shading " << int(shading) << ", pixel (" << px << ", " << py
+                            << ") of quad " << inst << ": got " << Channel(got, 0) << " "
+                            << Channel(got, 1) << " " << Channel(got, 2) << ", expected "
+                            << expected[0] * 255.0 << " " << expected[1] * 255.0 << " "
+                            << expected[2] * 255.0;
+            ++checked[inst];
+          }
+        }
+      }
+    }
+    EXPECT_EQ(wrong, 0) << "shading " << int(shading);
+    EXPECT_GT(checked[0], 1000) << "shading " << int(shading);
+    EXPECT_GT(checked[1], 1000) << "shading " << int(shading);
+  }
 }
 
 TEST(Renderer, FillRuleCoversEveryPixelOnceAcrossSharedEdges) {
