@@ -94,7 +94,12 @@ target_link_libraries(gimbal_io PRIVATE PkgConfig::LIBZIP PkgConfig::STB assimp:
                                         nlohmann_json::nlohmann_json)
 # raster: the transformation pipeline and the rasterizer.
 gimbal_module(raster SOURCES
+  raster/prepare.cpp
+  raster/vertex_stage.cpp
+  raster/setup_stage.cpp
   raster/setup_avx2.cpp
+  raster/clip.cpp
+  raster/tile_stage.cpp
   raster/tile_avx2.cpp
   raster/renderer.cpp)
 
