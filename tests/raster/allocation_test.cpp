@@ -1,5 +1,6 @@
-// "No allocation per frame after the first": global operator new is replaced in this test
-// binary to count allocations while a renderer draws its second and later frames.
+// "No allocation per frame after the first": global operator new, plain and over-aligned (the
+// renderer's TriSetup, Chunk and plane records are), is replaced in this test binary to count
+// allocations while a renderer draws its second and later frames.
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -25,6 +26,15 @@ void* operator new(std::size_t size) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// The array forms call these by default; the over-aligned ones are a separate family.
+void* operator new(std::size_t size, std::align_val_t align) {
+  if (gCounting.load(std::memory_order_relaxed)) gAllocations.fetch_add(1);
+  const auto a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size == 0 ? a : size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 #endif
 
 namespace gimbal {
@@ -34,25 +44,42 @@ TEST(RendererAllocation, LaterFramesDoNotAllocate) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "the sanitizer owns operator new";
 #else
+  // The counter sees both families (through a volatile pointer, so that the compiler keeps the
+  // allocations).
+  struct alignas(64) Wide {
+    float v[16];
+  };
+  gAllocations = 0;
+  gCounting = true;
+  int* volatile plain = new int(1);
+  delete plain;
+  Wide* volatile wide = new Wide;
+  delete wide;
+  gCounting = false;
+  ASSERT_EQ(gAllocations.load(), 2);
+
   const Scene scene = MakeBuiltinScene("showcase");
-  for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
-    RenderOptions o;
-    o.width = 320;
-    o.height = 200;
-    o.shading = shading;
-    o.threads = 2;
-    Renderer renderer(o);
-    const View view = MakeView(scene.cameras.front(), o.width, o.height);
-    Image image;
-    ImageF depth;
-    RenderStats stats;
-    renderer.Render(scene, view, image, &depth, &stats);
-    gAllocations = 0;
-    gCounting = true;
-    for (int frame = 0; frame < 3; ++frame) renderer.Render(scene, view, image, &depth, &stats);
-    gCounting = false;
-    EXPECT_EQ(gAllocations.load(), 0) << "shading " << int(shading);
-  }
+  // 1 to 4 threads: which worker takes which task changes from frame to frame.
+  for (int threads : {1, 2, 4})
+    for (Shading shading : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+      RenderOptions o;
+      o.width = 320;
+      o.height = 200;
+      o.shading = shading;
+      o.threads = threads;
+      Renderer renderer(o);
+      const View view = MakeView(scene.cameras.front(), o.width, o.height);
+      Image image;
+      ImageF depth;
+      RenderStats stats;
+      renderer.Render(scene, view, image, &depth, &stats);
+      gAllocations = 0;
+      gCounting = true;
+      for (int frame = 0; frame < 5; ++frame) renderer.Render(scene, view, image, &depth, &stats);
+      gCounting = false;
+      EXPECT_EQ(gAllocations.load(), 0)
+          << "shading " << int(shading) << ", " << threads << " threads";
+    }
 #endif
 }
 
