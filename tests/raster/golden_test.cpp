@@ -2,6 +2,7 @@
 // tests/raster/golden/, with a tolerance for float differences between compilers. After an
 // intended change, look at the new images and regenerate them with
 //   GIMBAL_UPDATE_GOLDEN=1 build/release/tests/gimbal_tests --gtest_filter='Golden*'
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -43,18 +44,40 @@ TEST_P(GoldenImages, MatchTheReference) {
   const Image reference = ReadImage(path);
   ASSERT_EQ(reference.width, image.width);
   ASSERT_EQ(reference.height, image.height);
-  size_t off = 0;
-  int worst = 0;
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
+  // Two bounds. Pixels whose channels differ by more than 2 from the reference's pixel: at most
+  // one in a thousand (an edge that moved by a pixel, a highlight on a rounding boundary). And
+  // the worst difference once an edge may move: each pixel against the nearest of the
+  // reference's 3 x 3 pixels around it, at most 2 anywhere, so that a single pixel of a wrong
+  // colour fails.
+  auto channelDiff = [](uint32_t a, uint32_t b) {
     int d = 0;
     for (int c = 0; c < 3; ++c)
-      d = std::max(d, std::abs(int((image.pixels[i] >> (8 * c)) & 0xFFu) -
-                               int((reference.pixels[i] >> (8 * c)) & 0xFFu)));
-    worst = std::max(worst, d);
-    off += d > 2;
+      d = std::max(d, std::abs(int((a >> (8 * c)) & 0xFFu) - int((b >> (8 * c)) & 0xFFu)));
+    return d;
+  };
+  size_t off = 0;
+  int worst = 0, worstX = 0, worstY = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const uint32_t p = image.At(x, y);
+      off += channelDiff(p, reference.At(x, y)) > 2;
+      int nearest = 255;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int rx = x + dx, ry = y + dy;
+          if (rx >= 0 && ry >= 0 && rx < image.width && ry < image.height)
+            nearest = std::min(nearest, channelDiff(p, reference.At(rx, ry)));
+        }
+      if (nearest > worst) {
+        worst = nearest;
+        worstX = x;
+        worstY = y;
+      }
+    }
   }
-  // A few pixels may flip along edges or in highlights; anything more is a change.
-  EXPECT_LE(off, image.pixels.size() / 1000) << "worst channel difference " << worst;
+  EXPECT_LE(off, image.pixels.size() / 1000) << "pixels differing by more than 2";
+  EXPECT_LE(worst, 2) << "worst difference, an edge allowed to move by a pixel, at (" << worstX
+                      << ", " << worstY << ")";
 }
 
 INSTANTIATE_TEST_SUITE_P(
