@@ -62,26 +62,45 @@ point3 PixelOnPlane(int px, int py, float distance) {
 
 int Channel(uint32_t p, int c) { return int((p >> (8 * c)) & 0xFFu); }
 
-// Renders `s` from `v` with the scalar tile stage (into `scalar`), then with each SIMD level this
-// CPU has: each must write the same pixels, and with `depth` the same depth buffer. `what` names
-// the case in a failure.
-void ExpectSimdGivesScalarBytes(const Scene& s, const View& v, RenderOptions o, bool depth,
-                                const std::string& what, Image& scalar) {
+// Renders `s` from `v` with the scalar tile stage (into `scalar`), then at `level`: it must
+// write the same pixels, and with `depth` the same depth buffer. `what` names the case in a
+// failure.
+void ExpectSimdGivesScalarBytes(SimdLevel level, const Scene& s, const View& v, RenderOptions o,
+                                bool depth, const std::string& what, Image& scalar) {
   ImageF depthScalar;
   o.simd = SimdLevel::Scalar;
   Renderer(o).Render(s, v, scalar, depth ? &depthScalar : nullptr);
-  for (SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
-    if (!IsSupported(level)) continue;
-    o.simd = level;
-    Image simd;
-    ImageF depthSimd;
-    Renderer(o).Render(s, v, simd, depth ? &depthSimd : nullptr);
-    ASSERT_EQ(simd.pixels, scalar.pixels) << what << ToString(level);
-    if (depth) {
-      ASSERT_EQ(depthSimd.data, depthScalar.data) << what << ToString(level);
-    }
+  o.simd = level;
+  Image simd;
+  ImageF depthSimd;
+  Renderer(o).Render(s, v, simd, depth ? &depthSimd : nullptr);
+  ASSERT_EQ(simd.pixels, scalar.pixels) << what << ToString(level);
+  if (depth) {
+    ASSERT_EQ(depthSimd.data, depthScalar.data) << what << ToString(level);
   }
 }
+
+// Tests run once per SIMD level (the raster has no AVX-512 kernel of its own: at that level it
+// takes the AVX2 one, which the level's instance checks); a level this CPU lacks is skipped with
+// the reason, so that the summary shows it did not run.
+class RendererSimd : public testing::TestWithParam<SimdLevel> {
+ protected:
+  void SetUp() override {
+    if (!IsSupported(GetParam()))
+      GTEST_SKIP() << "this CPU lacks " << ToString(GetParam()) << ": that level did not run";
+  }
+};
+std::string LevelName(const testing::TestParamInfo<SimdLevel>& p) { return ToString(p.param); }
+// Against the scalar reference: the SIMD levels.
+INSTANTIATE_TEST_SUITE_P(Levels, RendererSimd,
+                         testing::Values(SimdLevel::SSE2, SimdLevel::AVX2, SimdLevel::AVX512),
+                         LevelName);
+// Against a formula: the scalar reference too.
+class RendererAtEveryLevel : public RendererSimd {};
+INSTANTIATE_TEST_SUITE_P(Levels, RendererAtEveryLevel,
+                         testing::Values(SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2,
+                                         SimdLevel::AVX512),
+                         LevelName);
 
 void ExpectPixel(uint32_t p, double r, double g, double b, int tolerance = 1) {
   EXPECT_NEAR(Channel(p, 0), std::round(std::clamp(r, 0.0, 1.0) * 255.0), tolerance);
@@ -633,7 +652,7 @@ TEST(Renderer, CutOutTexturesDropTransparentTexelsBeforeTheDepthTest) {
   }
 }
 
-TEST(Renderer, LightmapsModulateTheTextureInBytes) {
+TEST_P(RendererAtEveryLevel, LightmapsModulateTheTextureInBytes) {
   // One-texel texture and lightmap: every pixel is round(c * l / 255) + emissive, saturated, per
   // channel, with the texture's alpha, at every SIMD level.
   auto solid = [](uint32_t texel) {
@@ -651,8 +670,8 @@ TEST(Renderer, LightmapsModulateTheTextureInBytes) {
   Scene s = QuadScene(8, 8, 4, m);
   s.meshes[0].uv1 = s.meshes[0].uv0;
   s.textures = {solid(0), solid(0)};
-  for (SimdLevel level : {SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2}) {
-    if (!IsSupported(level)) continue;
+  {
+    const SimdLevel level = GetParam();
     RenderOptions o = Options(Shading::Gouraud);
     o.simd = level;
     Renderer r(o);
@@ -724,7 +743,7 @@ TEST(Renderer, SameImageForAnyThreadCount) {
   }
 }
 
-TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
+TEST_P(RendererSimd, SimdTilesGiveTheScalarReferenceBytes) {
   // The showcase (textured floor, every light kind) and a textured quad at a slant, in every
   // shading model, with cut-outs: the SSE2 and AVX2 tile stages and the scalar reference write
   // the same pixels.
@@ -759,9 +778,9 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
       o.height = 163;
       o.textures = textures;
       Image scalar;
-      ExpectSimdGivesScalarBytes(s, MakeView(s.cameras.front(), o.width, o.height), o, true,
-                                 std::string(name) + ", shading " + std::to_string(int(sh)) + ", ",
-                                 scalar);
+      ExpectSimdGivesScalarBytes(
+          GetParam(), s, MakeView(s.cameras.front(), o.width, o.height), o, true,
+          std::string(name) + ", shading " + std::to_string(int(sh)) + ", ", scalar);
     };
     // Every shading model with textures, then flat and Gouraud without (Gouraud's specular
     // folded into the diffuse colour per vertex, most triangles then with none to interpolate).
@@ -788,7 +807,7 @@ TEST(Renderer, SimdTilesGiveTheScalarReferenceBytes) {
   }
 }
 
-TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes) {
+TEST_P(RendererSimd, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes) {
   // A finely divided quad filling the frame, its first rows plain and the rest textured. The
   // row of vertices they share is lit for the textured material (the last range naming a vertex
   // wins), which keeps its specular apart: the plain triangles beside it interpolate one. The
@@ -820,7 +839,7 @@ TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes)
     o.width = 301;
     o.height = 191;
     Image scalar;
-    ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), o.width, o.height), o, false,
+    ExpectSimdGivesScalarBytes(GetParam(), s, MakeView(FrontCamera(), o.width, o.height), o, false,
                                "shading " + std::to_string(int(sh)) + ", ", scalar);
     size_t lit = 0;  // the specular shows
     for (const uint32_t p : scalar.pixels) lit += Channel(p, 2) > 200 ? 1 : 0;
@@ -828,7 +847,7 @@ TEST(Renderer, PlainTrianglesWithLitSpecularVerticesGiveTheScalarReferenceBytes)
   }
 }
 
-TEST(Renderer, PlainTrianglesDrawnWholeAndTexturedOnesTakePixelsFromEachOtherEitherWay) {
+TEST_P(RendererSimd, PlainTrianglesDrawnWholeAndTexturedOnesTakePixelsFromEachOtherEitherWay) {
   // Five tilted quads crossing one another, drawn plain, textured, plain, cut-out, plain: each
   // lies nearer than the others in some pixels and farther in others. So pixels pass both ways
   // between the plain triangles the AVX2 raster pass draws whole and the triangles it leaves to
@@ -870,12 +889,12 @@ TEST(Renderer, PlainTrianglesDrawnWholeAndTexturedOnesTakePixelsFromEachOtherEit
     o.width = 203;
     o.height = 141;
     Image scalar;
-    ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), o.width, o.height), o, true,
+    ExpectSimdGivesScalarBytes(GetParam(), s, MakeView(FrontCamera(), o.width, o.height), o, true,
                                "shading " + std::to_string(int(sh)) + ", ", scalar);
   }
 }
 
-TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
+TEST_P(RendererSimd, SimdRasterGivesEdgePixelsToTheSameTriangles) {
   // Small triangles with their vertices on pixel centres (edges through centres, where the
   // top-left rule decides) and at random sub-pixel spots, each vertex its own colour: every
   // SIMD raster path must give each pixel to the same triangle as the scalar reference.
@@ -925,7 +944,7 @@ TEST(Renderer, SimdRasterGivesEdgePixelsToTheSameTriangles) {
   RenderOptions o = Options(Shading::Gouraud);
   o.cull = CullMode::None;
   Image scalar;
-  ExpectSimdGivesScalarBytes(s, MakeView(FrontCamera(), kW, kH), o, false, "", scalar);
+  ExpectSimdGivesScalarBytes(GetParam(), s, MakeView(FrontCamera(), kW, kH), o, false, "", scalar);
   size_t distinct = 0;
   for (size_t i = 1; i < scalar.pixels.size(); ++i)
     distinct += scalar.pixels[i] != scalar.pixels[i - 1];
