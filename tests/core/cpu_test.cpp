@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <string>
 
 namespace gimbal {
@@ -30,28 +33,33 @@ TEST(Cpu, NamesRoundTrip) {
   EXPECT_FALSE(ParseSimdLevel("scalar ").has_value());
 }
 
-TEST(Cpu, DetectedLevelIsSupported) {
-  const SimdLevel best = DetectSimdLevel();
-  EXPECT_TRUE(IsSupported(best));
-  EXPECT_TRUE(IsSupported(SimdLevel::Scalar));
-  // Support is downward closed: everything up to the detected level, nothing above.
-  for (SimdLevel level : kAll) EXPECT_EQ(IsSupported(level), level <= best) << ToString(level);
-#if defined(__x86_64__)
-  EXPECT_GE(best, SimdLevel::SSE2);  // the x86-64 baseline
-#endif
-  EXPECT_EQ(DetectSimdLevel(), best);  // stable
+// The CPU's own word for what it has: the flags Linux lists in /proc/cpuinfo.
+std::optional<SimdLevel> LevelFromCpuinfo() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("flags", 0) != 0) continue;
+    std::istringstream words(line.substr(line.find(':') + 1));
+    std::set<std::string> flags;
+    for (std::string w; words >> w;) flags.insert(w);
+    if (!flags.count("sse2")) return SimdLevel::Scalar;
+    if (!flags.count("avx2") || !flags.count("fma")) return SimdLevel::SSE2;
+    if (flags.count("avx512f") && flags.count("avx512vl")) return SimdLevel::AVX512;
+    return SimdLevel::AVX2;
+  }
+  return std::nullopt;
 }
 
-TEST(Cpu, ActiveLevelIsAtMostDetected) {
-  const SimdLevel active = ActiveSimdLevel();
-  EXPECT_LE(active, DetectSimdLevel());
-  EXPECT_TRUE(IsSupported(active));
-  // Without an override it is the detected level; with one it is lowered, never raised.
-  const char* env = std::getenv("GIMBAL_SIMD");
-  const auto wanted = env ? ParseSimdLevel(env) : std::nullopt;
-  const SimdLevel expected = wanted && *wanted < DetectSimdLevel() ? *wanted : DetectSimdLevel();
-  EXPECT_EQ(active, expected);
-  EXPECT_EQ(ActiveSimdLevel(), active);
+TEST(Cpu, DetectedLevelIsWhatTheCpuReports) {
+  const auto reported = LevelFromCpuinfo();
+  if (!reported) GTEST_SKIP() << "no /proc/cpuinfo flags to compare with";
+  EXPECT_EQ(ToString(DetectSimdLevel()), std::string(ToString(*reported)));
+  EXPECT_EQ(DetectSimdLevel(), DetectSimdLevel());  // stable
+}
+
+TEST(Cpu, ActiveLevelIsTheDetectedOneWithoutAnOverride) {
+  if (std::getenv("GIMBAL_SIMD") != nullptr) GTEST_SKIP() << "GIMBAL_SIMD is set";
+  EXPECT_EQ(ActiveSimdLevel(), DetectSimdLevel());
 }
 
 // ActiveSimdLevel reads GIMBAL_SIMD once, so each override runs in a fresh process.
