@@ -110,7 +110,7 @@ Action SetupInfo(CLI::App& app) {
   app.add_option("--patch-level", options->patchLevel,
                  "Quake III patch tessellation per 3x3 piece (1..64)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(IntegerIn(1, 64));
   return [options] { return Run(*options); };
 }
 

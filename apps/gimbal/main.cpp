@@ -1,5 +1,6 @@
-// gimbal: the command line. Usage errors exit 2, runtime errors exit 1 with
-// "gimbal: error: ..." on stderr.
+// gimbal: the command line. Usage errors exit 2 with the usage; bad values (refused by the
+// options' validators or by the command) and runtime errors exit 1 with one
+// "gimbal: error: ..." line on stderr.
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -22,6 +23,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (gimbal::cli::IsBadValue(e)) {
+      std::fprintf(stderr, "gimbal: error: %s\n", e.what());
+      return 1;
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "gimbal/math/math.hpp"
@@ -11,7 +12,7 @@ namespace gimbal::cli {
 namespace {
 
 struct Options {
-  std::string size = "640x480";
+  std::vector<int> size = {640, 480};
   float fovDegrees = 90.0f;
 };
 
@@ -23,13 +24,7 @@ void PrintMatrix(const char* name, const matrix4& m) {
 }
 
 int Run(const Options& o) {
-  int width = 0, height = 0;
-  char tail = 0;
-  if (std::sscanf(o.size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width <= 0 ||
-      height <= 0 || width > 65536 || height > 65536)
-    throw Failure("--size: expected WxH with positive integers, got '" + o.size + "'");
-  if (!(o.fovDegrees > 0.0f && o.fovDegrees < 180.0f))
-    throw Failure("--fov: expected degrees in (0, 180), got " + std::to_string(o.fovDegrees));
+  const int width = o.size[0], height = o.size[1];
 
   const float w = static_cast<float>(width), h = static_cast<float>(height);
   // The cube turns 30 degrees about y and 20 about x, then sits 5 units ahead of the origin.
@@ -80,9 +75,10 @@ int Run(const Options& o) {
 
 Action SetupPipeline(CLI::App& app) {
   auto options = std::make_shared<Options>();
-  app.add_option("--size", options->size, "Viewport size WxH")->capture_default_str();
+  AddSizeOption(app, "--size", options->size, 65536, "Viewport size");
   app.add_option("--fov", options->fovDegrees, "Horizontal field of view in degrees")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(OpenRange(0.0, 180.0));
   return [options] { return Run(*options); };
 }
 

@@ -23,15 +23,19 @@ namespace gimbal::cli {
 namespace {
 
 constexpr float kDegrees = std::numbers::pi_v<float> / 180.0f;
+// --shading and --cull name the enums' values in order (Choice).
+static_assert(int(Shading::Flat) == 0 && int(Shading::Gouraud) == 1 && int(Shading::Phong) == 2 &&
+              int(Shading::Depth) == 3 && int(Shading::Normals) == 4);
+static_assert(int(CullMode::None) == 0 && int(CullMode::CW) == 1 && int(CullMode::CCW) == 2);
 
 struct Options {
   std::string scene, out, stats, depthOut;
-  std::string size = "1280x720";
-  std::string shading = "gouraud";
-  std::string eye, at, up, ambient, background = "0,0,0";
+  std::vector<int> size = {1280, 720};
+  std::vector<Shading> shading = {Shading::Gouraud};
+  std::vector<float> eye, at, up, ambient, background = {0, 0, 0};
   std::vector<std::string> lights;
   float fov = 0.0f, zNear = 0.0f, zFar = 0.0f;
-  std::string cull = "ccw";
+  CullMode cull = CullMode::CCW;
   int threads = 0, frames = 1, patchLevel = Quake3Options{}.patchLevel;
   float overbright = Quake3Options{}.overbright;
   bool noTextures = false, noLocalViewer = false;
@@ -79,6 +83,9 @@ color4 ParseColor(const std::string& s, const std::string& what) {
   return {v[0], v[1], v[2], 1.0f};
 }
 
+point3 Point(const std::vector<float>& v) { return {v[0], v[1], v[2]}; }
+color4 Color(const std::vector<float>& v) { return {v[0], v[1], v[2], 1.0f}; }
+
 // dir:DX,DY,DZ[:R,G,B]   point:X,Y,Z[:R,G,B[:RANGE[:A0,A1,A2]]]
 // spot:X,Y,Z:DX,DY,DZ:THETA,PHI[:R,G,B] (cone angles in degrees)
 Light ParseLight(const std::string& spec) {
@@ -123,13 +130,20 @@ Light ParseLight(const std::string& spec) {
   return l;
 }
 
-Shading ParseShading(const std::string& s) {
-  if (s == "flat") return Shading::Flat;
-  if (s == "gouraud") return Shading::Gouraud;
-  if (s == "phong") return Shading::Phong;
-  if (s == "depth") return Shading::Depth;
-  if (s == "normals") return Shading::Normals;
-  throw Failure("--shading: unknown model '" + s + "' (flat, gouraud, phong, depth, normals)");
+std::string ShadingName(Shading s) {
+  switch (s) {
+    case Shading::Flat:
+      return "flat";
+    case Shading::Gouraud:
+      return "gouraud";
+    case Shading::Phong:
+      return "phong";
+    case Shading::Depth:
+      return "depth";
+    case Shading::Normals:
+      return "normals";
+  }
+  return "?";
 }
 
 double Median(std::vector<double> v) {
@@ -139,27 +153,12 @@ double Median(std::vector<double> v) {
 }
 
 int Run(const Options& o) {
-  const auto size = Split(o.size, 'x');
-  int width = 0, height = 0;
-  if (size.size() == 2) {
-    width = static_cast<int>(ParseFloat(size[0], "--size"));
-    height = static_cast<int>(ParseFloat(size[1], "--size"));
-  }
-  if (size.size() != 2 || width < 1 || height < 1 || width > 16384 || height > 16384)
-    throw Failure("--size: expected WxH with 1 <= W, H <= 16384, got '" + o.size + "'");
-  std::vector<Shading> models;
-  for (const std::string& s : Split(o.shading, ',')) models.push_back(ParseShading(s));
+  const int width = o.size[0], height = o.size[1];
+  const std::vector<Shading>& models = o.shading;
+  std::string shadingText;
+  for (const Shading m : models) shadingText += (shadingText.empty() ? "" : ",") + ShadingName(m);
   if (int64_t(width) * int64_t(models.size()) > 16384)
     throw Failure("--shading: the side-by-side image would be wider than 16384 pixels");
-  CullMode cull = CullMode::CCW;
-  if (o.cull == "none") {
-    cull = CullMode::None;
-  } else if (o.cull == "cw") {
-    cull = CullMode::CW;
-  } else if (o.cull != "ccw") {
-    throw Failure("--cull: expected none, cw or ccw, got '" + o.cull + "'");
-  }
-  if (o.frames < 1) throw Failure("--frames: must be at least 1");
 
   SceneLoadOptions load;
   load.quake3.patchLevel = o.patchLevel;
@@ -171,13 +170,10 @@ int Run(const Options& o) {
   // The camera: the scene's first, or one framing its bounds; options override its fields.
   Camera camera = !scene.cameras.empty() ? scene.cameras.front()
                                          : FramingCamera(scene, 60.0f * kDegrees, width, height);
-  if (!o.eye.empty()) camera.eye = ParsePoint(o.eye, "--eye");
-  if (!o.at.empty()) camera.target = ParsePoint(o.at, "--at");
-  if (!o.up.empty()) camera.up = ParsePoint(o.up, "--up");
-  if (o.fov != 0.0f) {
-    if (!(o.fov > 0.0f && o.fov < 180.0f)) throw Failure("--fov: must be in (0, 180) degrees");
-    camera.fovX = o.fov * kDegrees;
-  }
+  if (!o.eye.empty()) camera.eye = Point(o.eye);
+  if (!o.at.empty()) camera.target = Point(o.at);
+  if (!o.up.empty()) camera.up = Point(o.up);
+  if (o.fov != 0.0f) camera.fovX = o.fov * kDegrees;
   if (o.zNear != 0.0f) camera.zNear = o.zNear;
   if (o.zFar != 0.0f) camera.zFar = o.zFar;
   if (!(camera.zNear > 0.0f && camera.zFar > camera.zNear))
@@ -194,13 +190,13 @@ int Run(const Options& o) {
     l.direction = (camera.target - camera.eye).Normalized();
     lights.push_back(l);
   }
-  const color4 ambient = o.ambient.empty() ? scene.ambient : ParseColor(o.ambient, "--ambient");
+  const color4 ambient = o.ambient.empty() ? scene.ambient : Color(o.ambient);
 
   RenderOptions ro;
   ro.width = width;
   ro.height = height;
-  ro.cull = cull;
-  ro.background = ParseColor(o.background, "--background");
+  ro.cull = o.cull;
+  ro.background = Color(o.background);
   ro.threads = o.threads;
   ro.textures = !o.noTextures;
   ro.lighting.localViewer = !o.noLocalViewer;
@@ -237,12 +233,12 @@ int Run(const Options& o) {
   const double best = *std::min_element(frameMs.begin(), frameMs.end());
   const double median = Median(frameMs);
   std::printf("%s: %dx%d, %s, %zu triangles, %d threads, frame %.2f ms best, %.2f ms median\n",
-              o.out.c_str(), sheet.width, height, o.shading.c_str(), scene.TriangleCount(), threads,
-              best, median);
+              o.out.c_str(), sheet.width, height, shadingText.c_str(), scene.TriangleCount(),
+              threads, best, median);
   if (!o.stats.empty()) {
     const nlohmann::json j = {
         {"scene", o.scene},
-        {"shading", o.shading},
+        {"shading", shadingText},
         {"triangles", scene.TriangleCount()},
         {"triangles_drawn", stats.trianglesDrawn},
         {"triangles_clipped", stats.trianglesClipped},
@@ -278,33 +274,44 @@ Action SetupRender(CLI::App& app) {
                  "builtin:NAME, scene.json, a mesh file, level.bsp or pak.pk3:maps/level.bsp")
       ->required();
   app.add_option("--out", o->out, "PNG file to write")->required();
-  app.add_option("--size", o->size, "Image size WxH (per shading model)")->capture_default_str();
+  AddSizeOption(app, "--size", o->size, 16384, "Image size (per shading model)");
   app.add_option("--shading", o->shading,
                  "flat, gouraud, phong, depth or normals; a comma-separated list draws them side "
                  "by side")
-      ->capture_default_str();
-  app.add_option("--eye", o->eye, "Camera position X,Y,Z (world frame after import)");
-  app.add_option("--at", o->at, "Camera target X,Y,Z");
-  app.add_option("--up", o->up, "Camera up X,Y,Z");
-  app.add_option("--fov", o->fov, "Horizontal field of view in degrees");
-  app.add_option("--near", o->zNear, "Near plane distance");
-  app.add_option("--far", o->zFar, "Far plane distance");
+      ->delimiter(',')
+      ->transform(Choice({"flat", "gouraud", "phong", "depth", "normals"}))  // Shading's order
+      ->default_str("gouraud");
+  AddTripleOption(app, "--eye", o->eye, "Camera position X,Y,Z (world frame after import)");
+  AddTripleOption(app, "--at", o->at, "Camera target X,Y,Z");
+  AddTripleOption(app, "--up", o->up, "Camera up X,Y,Z");
+  app.add_option("--fov", o->fov, "Horizontal field of view in degrees")
+      ->check(OpenRange(0.0, 180.0));
+  app.add_option("--near", o->zNear, "Near plane distance")->check(Positive());
+  app.add_option("--far", o->zFar, "Far plane distance")->check(Positive());
   app.add_option("--light", o->lights,
                  "dir:DX,DY,DZ[:R,G,B] | point:X,Y,Z[:R,G,B[:RANGE[:A0,A1,A2]]] | "
                  "spot:X,Y,Z:DX,DY,DZ:THETA,PHI[:R,G,B] (repeatable; directions are the way the "
                  "light travels, cone angles in degrees; default: the scene's lights, else a white "
                  "directional light from the camera)");
-  app.add_option("--ambient", o->ambient, "Global ambient R,G,B (default: the scene's)");
-  app.add_option("--background", o->background, "Background R,G,B")->capture_default_str();
-  app.add_option("--cull", o->cull, "Cull none, cw or ccw (screen winding)")->capture_default_str();
-  app.add_option("--threads", o->threads, "Threads (0: the cores this process may run on)")->capture_default_str();
-  app.add_option("--frames", o->frames, "Render N times, for timing")->capture_default_str();
+  AddTripleOption(app, "--ambient", o->ambient, "Global ambient R,G,B (default: the scene's)");
+  AddTripleOption(app, "--background", o->background, "Background R,G,B");
+  app.add_option("--cull", o->cull, "Cull none, cw or ccw (screen winding)")
+      ->transform(Choice({"none", "cw", "ccw"}))  // CullMode's order
+      ->default_str("ccw");
+  app.add_option("--threads", o->threads, "Threads (0: the cores this process may run on)")
+      ->capture_default_str()
+      ->check(IntegerIn(0, 1024));
+  app.add_option("--frames", o->frames, "Render N times, for timing")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1000000));
   app.add_option("--stats", o->stats, "Write statistics as JSON to this file");
   app.add_option("--depth", o->depthOut, "Write the z-buffer of the first model as PFM");
   app.add_option("--patch-level", o->patchLevel, "Quake III patch tessellation (1..64)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
-  app.add_option("--overbright", o->overbright, "Quake III lightmap factor")->capture_default_str();
+      ->check(IntegerIn(1, 64));
+  app.add_option("--overbright", o->overbright, "Quake III lightmap factor")
+      ->capture_default_str()
+      ->check(NonNegative());
   app.add_flag("--no-textures", o->noTextures, "Draw without textures and lightmaps");
   app.add_flag("--no-local-viewer", o->noLocalViewer,
                "Specular with the constant camera axis (D3DRS_LOCALVIEWER off)");

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The command line's contract: --help and --version exit 0, usage errors exit 2, runtime
-# errors exit 1 with one "gimbal: error:" line on stderr.
+# The command line's contract: --help and --version exit 0; usage errors (unknown commands or
+# options, missing arguments) exit 2 with the usage; bad values, whether an option's validator
+# or the command refuses them, and runtime errors exit 1 with one "gimbal: error:" line.
 set -u
 gimbal=$1
 data=${2:-}
@@ -25,8 +26,9 @@ expect 0 "" --version
 expect 2 "" 
 expect 2 "" no-such-command
 expect 2 "" pipeline --no-such-flag
-expect 2 "" pipeline --fov not-a-number
+expect 1 "^gimbal: error: --fov: 'not-a-number'" pipeline --fov not-a-number
 expect 1 "^gimbal: error: --size" pipeline --size 0x10
+expect 1 "^gimbal: error: --size" pipeline --size 3x2x1
 expect 1 "^gimbal: error: --fov" pipeline --fov 180
 expect 0 "" pipeline
 lines=$("$gimbal" pipeline --size 3x2 2>&1 >/dev/null | wc -l)
@@ -46,13 +48,19 @@ if [[ -n $data ]]; then
   expect 1 "^gimbal: error: nowhere.bsp" info nowhere.bsp
   expect 1 "^gimbal: error: scene.xyz: unknown scene form" info scene.xyz
   expect 2 "" info
-  expect 2 "" info "$pk3:maps/oa_dm1.bsp" --patch-level 0
+  expect 1 "^gimbal: error: --patch-level" info "$pk3:maps/oa_dm1.bsp" --patch-level 0
 fi
 # gimbal render: usage errors, bad values, and a real render with its statistics.
 out=$(mktemp -d)
 expect 2 "" render builtin:cube
-expect 2 "" render builtin:cube --out "$out/a.png" --threads many
-expect 1 "^gimbal: error: --shading" render builtin:cube --out "$out/a.png" --shading toon
+expect 2 "" render builtin:cube --out "$out/a.png" --no-such-flag
+expect 1 "^gimbal: error: --threads: 'many'" render builtin:cube --out "$out/a.png" --threads many
+expect 1 "^gimbal: error: --frames" render builtin:cube --out "$out/a.png" --frames 0
+expect 1 "^gimbal: error: --eye" render builtin:cube --out "$out/a.png" --eye 1,2
+expect 1 "^gimbal: error: --eye: 'nan'" render builtin:cube --out "$out/a.png" --eye 1,nan,2
+expect 1 "^gimbal: error: --background" render builtin:cube --out "$out/a.png" --background 1,x,0
+expect 1 "^gimbal: error: --near" render builtin:cube --out "$out/a.png" --near -1
+expect 1 "^gimbal: error: --shading: 'toon'" render builtin:cube --out "$out/a.png" --shading toon
 expect 1 "^gimbal: error: --light" render builtin:cube --out "$out/a.png" --light spot:0,0,0
 expect 1 "^gimbal: error: --size" render builtin:cube --out "$out/a.png" --size 10
 expect 1 "^gimbal: error: --cull" render builtin:cube --out "$out/a.png" --cull both
