@@ -138,6 +138,37 @@ TEST(Aabb3, ContainsAndOverlaps) {
   }
 }
 
+TEST(Aabb3, FreeOverlapsAndUnionAgreeWithTheMembers) {
+  const aabb3 b(point3(0, 0, 0), point3(2, 2, 2));
+  // Touching faces, edges and corners count; a gap of one float step does not.
+  EXPECT_TRUE(Overlaps(b, aabb3(point3(2, 0, 0), point3(3, 2, 2))));
+  EXPECT_TRUE(Overlaps(b, aabb3(point3(2, 2, -1), point3(3, 3, 0))));
+  EXPECT_TRUE(Overlaps(aabb3(point3(2, 2, 2), point3(3, 3, 3)), b));
+  EXPECT_FALSE(Overlaps(b, aabb3(point3(std::nextafter(2.0f, 3.0f), 0, 0), point3(3, 2, 2))));
+  EXPECT_FALSE(Overlaps(b, aabb3()));
+  EXPECT_FALSE(Overlaps(aabb3(), aabb3()));
+  static_assert(
+      Overlaps(aabb3(point3(0, 0, 0), point3(1, 1, 1)), aabb3(point3(1, 1, 1), point3(2, 2, 2))));
+
+  Rng rng(12);
+  for (int i = 0; i < 2000; ++i) {
+    const point3 a0 = rng.Point(), b0 = rng.Point();
+    const aabb3 p(a0, a0 + point3(rng.Uniform(0, 8), rng.Uniform(0, 8), rng.Uniform(0, 8)));
+    aabb3 q(b0, b0 + point3(rng.Uniform(0, 8), rng.Uniform(0, 8), rng.Uniform(0, 8)));
+    // Every fourth pair shares a face plane exactly.
+    if (i % 4 == 0) {
+      q.max.x = p.max.x + (q.max.x - q.min.x);
+      q.min.x = p.max.x;
+    }
+    EXPECT_EQ(Overlaps(p, q), p.Overlaps(q));
+    EXPECT_EQ(Overlaps(q, p), p.Overlaps(q));
+    const aabb3 u = Union(p, q);
+    EXPECT_TRUE(u.Contains(p.min) && u.Contains(p.max) && u.Contains(q.min) && u.Contains(q.max));
+    EXPECT_EQ(u.min, Min(p.min, q.min));
+    EXPECT_EQ(u.max, Max(p.max, q.max));
+  }
+}
+
 // --- IntersectRay ---------------------------------------------------------------------------
 
 struct D3 {

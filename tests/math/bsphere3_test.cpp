@@ -388,6 +388,33 @@ TEST(BSphere3, Intersect) {
   EXPECT_FALSE(bSphere3::Intersect(a, bSphere3(1.0f, point3(2.001f, 0, 0))));
 }
 
+TEST(BSphere3, FreeMergeAndIntersectAgreeWithTheStatics) {
+  const bSphere3 a(1.0f, point3(0, 0, 0));
+  // Touching counts (exactly representable: centres 3 apart, radii 1 and 2).
+  EXPECT_TRUE(Intersect(a, bSphere3(2.0f, point3(0, 3, 0))));
+  EXPECT_TRUE(Intersect(bSphere3(2.0f, point3(0, 0, -3)), a));
+  EXPECT_FALSE(Intersect(a, bSphere3(2.0f, point3(0, std::nextafter(3.0f, 4.0f), 0))));
+  EXPECT_TRUE(Intersect(a, a));
+  const bSphere3 m = Merge(a, bSphere3(2.0f, point3(5, 0, 0)));
+  EXPECT_FLOAT_EQ(m.radius, 4.0f);
+  EXPECT_TRUE(ApproxEqual(m.loc, point3(3, 0, 0)));
+
+  Rng rng(13);
+  for (int iter = 0; iter < 2000; ++iter) {
+    const bSphere3 p(rng.Uniform(0.0f, 5.0f), rng.Point()), q(rng.Uniform(0.0f, 5.0f), rng.Point());
+    EXPECT_EQ(Intersect(p, q), bSphere3::Intersect(p, q));
+    EXPECT_EQ(Intersect(q, p), bSphere3::Intersect(p, q));
+    const bSphere3 s = Merge(p, q), t = bSphere3::Merge(p, q);
+    EXPECT_EQ(s.radius, t.radius);
+    EXPECT_EQ(s.loc, t.loc);
+    // The merged sphere holds both (within rounding) and meets each.
+    const float tol = 1e-5f * (1.0f + s.radius);
+    EXPECT_LE(Distance(p.loc, s.loc) + p.radius, s.radius + tol);
+    EXPECT_LE(Distance(q.loc, s.loc) + q.radius, s.radius + tol);
+    EXPECT_TRUE(Intersect(s, p) && Intersect(s, q));
+  }
+}
+
 TEST(BSphere3, ContainsSphere) {
   const bSphere3 big(2.0f, point3(0, 0, 0));
   EXPECT_TRUE(big.Contains(bSphere3(1.0f, point3(0.5f, 0, 0))));

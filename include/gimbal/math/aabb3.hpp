@@ -55,7 +55,11 @@ struct aabb3 {
   std::optional<std::pair<float, float>> IntersectRay(const ray3& r) const;
 };
 
+// Binary operations as free functions, GLM's and pbrt's spelling; the members stay the seed's.
 constexpr aabb3 Union(const aabb3& a, const aabb3& b) { return aabb3(a).Expand(b); }
+// True when the boxes share a point (touching faces, edges or corners count); an empty box
+// overlaps nothing. Forwards to the member.
+constexpr bool Overlaps(const aabb3& a, const aabb3& b) { return a.Overlaps(b); }
 // The box of the transformed box's eight corners (Arvo's method, exact for affine m).
 aabb3 Transform(const aabb3& box, const matrix4& m);
 

@@ -54,4 +54,11 @@ struct bSphere3 {
   std::optional<float> IntersectRay(const ray3& r) const;
 };
 
+// Binary operations as free functions, GLM's and pbrt's spelling; they forward to the seed's
+// static members.
+// The smallest sphere enclosing both.
+inline bSphere3 Merge(const bSphere3& a, const bSphere3& b) { return bSphere3::Merge(a, b); }
+// True when the spheres touch or overlap.
+inline bool Intersect(const bSphere3& a, const bSphere3& b) { return bSphere3::Intersect(a, b); }
+
 }  // namespace gimbal
