@@ -74,6 +74,29 @@ std::optional<float> plane3::IntersectRay(const ray3& r) const {
   return t;
 }
 
+namespace {
+
+// IntersectRay's t when a record can hold it: a crossing beyond float's range (a tiny direction
+// nearly parallel to the plane) is no hit.
+std::optional<float> FiniteHit(const ray3& r, const plane3& p) {
+  const std::optional<float> t = p.IntersectRay(r);
+  if (t && !std::isfinite(*t)) return std::nullopt;
+  return t;
+}
+
+}  // namespace
+
+std::optional<hit3> Intersect(const ray3& r, const plane3& p) {
+  const std::optional<float> t = FiniteHit(r, p);
+  if (!t) return std::nullopt;
+  hit3 h;
+  h.t = *t;
+  h.normal = p.n;
+  return h;
+}
+
+bool IntersectP(const ray3& r, const plane3& p) { return FiniteHit(r, p).has_value(); }
+
 PlaneSide plane3::Split(std::span<const point3> polygon, std::vector<point3>& front,
                         std::vector<point3>& back, float epsilon) const {
   front.clear();

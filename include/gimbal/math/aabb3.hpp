@@ -7,6 +7,7 @@
 #include <span>
 #include <utility>
 
+#include "gimbal/math/hit3.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/math/point3.hpp"
 #include "gimbal/math/ray3.hpp"
@@ -50,8 +51,9 @@ struct aabb3 {
            min.z <= b.max.z && max.z >= b.min.z;
   }
 
-  // Slab test: the parameter interval [t0, t1] inside the box, clipped to the ray's range.
-  // Axis-parallel rays (zero direction components) are handled.
+  // Slab test on the solid box: the parameter interval [t0, t1] inside it, clipped to the ray's
+  // range (what a BVH's node test wants). Axis-parallel rays (zero direction components) are
+  // handled; a ray along a face plane counts as inside.
   std::optional<std::pair<float, float>> IntersectRay(const ray3& r) const;
 };
 
@@ -60,6 +62,15 @@ constexpr aabb3 Union(const aabb3& a, const aabb3& b) { return aabb3(a).Expand(b
 // True when the boxes share a point (touching faces, edges or corners count); an empty box
 // overlaps nothing. Forwards to the member.
 constexpr bool Overlaps(const aabb3& a, const aabb3& b) { return a.Overlaps(b); }
+
+// Ray queries (hit3.hpp) on the box's surface: the first face crossing within the ray's range,
+// which is the entry, or the exit for a ray starting inside (an origin on a face is a crossing at
+// t = 0). A ray inside the box over its whole range crosses no face and does not hit, though
+// IntersectRay reports its interval; a zero direction never hits, nor does an empty box. The
+// same slab test as IntersectRay; IntersectP does the same work without the record.
+std::optional<hit3> Intersect(const ray3& r, const aabb3& b);
+bool IntersectP(const ray3& r, const aabb3& b);
+
 // The box of the transformed box's eight corners (Arvo's method, exact for affine m).
 aabb3 Transform(const aabb3& box, const matrix4& m);
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 
+#include "gimbal/math/hit3.hpp"
 #include "gimbal/math/point3.hpp"
 #include "gimbal/math/ray3.hpp"
 
@@ -60,5 +61,12 @@ struct bSphere3 {
 inline bSphere3 Merge(const bSphere3& a, const bSphere3& b) { return bSphere3::Merge(a, b); }
 // True when the spheres touch or overlap.
 inline bool Intersect(const bSphere3& a, const bSphere3& b) { return bSphere3::Intersect(a, b); }
+
+// Ray queries (hit3.hpp) on the sphere's surface, as bSphere3::IntersectRay finds it: the nearest
+// crossing within the ray's range, so a ray starting inside hits where it leaves (its normal then
+// points along the ray). A zero direction never hits. IntersectP does the same work without the
+// record.
+std::optional<hit3> Intersect(const ray3& r, const bSphere3& s);
+bool IntersectP(const ray3& r, const bSphere3& s);
 
 }  // namespace gimbal

@@ -10,6 +10,7 @@ struct plane3;
 struct bSphere3;
 struct aabb3;
 struct ray3;
+struct hit3;
 struct color3;
 struct color4;
 enum class PlaneSide;

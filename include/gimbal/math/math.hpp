@@ -13,6 +13,7 @@
 #include "gimbal/math/batch.hpp"
 #include "gimbal/math/bsphere3.hpp"
 #include "gimbal/math/color.hpp"
+#include "gimbal/math/hit3.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/math/plane3.hpp"
 #include "gimbal/math/point3.hpp"

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gimbal/math/bsphere3.hpp"
+#include "gimbal/math/hit3.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/math/point3.hpp"
 #include "gimbal/math/ray3.hpp"
@@ -56,6 +57,12 @@ struct plane3 {
   PlaneSide Split(std::span<const point3> polygon, std::vector<point3>& front,
                   std::vector<point3>& back, float epsilon = kEpsilon) const;
 };
+
+// Ray queries (hit3.hpp): where the ray meets the plane within its range, from either side, as
+// plane3::IntersectRay finds it; the record's normal is n. Parallel rays (n . dir == 0, also in
+// the plane) never hit. IntersectP does the same work without the record.
+std::optional<hit3> Intersect(const ray3& r, const plane3& p);
+bool IntersectP(const ray3& r, const plane3& p);
 
 // The plane in the space `m` maps to (affine m).
 plane3 Transform(const plane3& p, const matrix4& m);
