@@ -71,7 +71,8 @@ gimbal_module(math SOURCES
   math/matrix4_avx2.cpp
   math/plane3.cpp
   math/point3.cpp
-  math/quat.cpp)
+  math/quat.cpp
+  math/triangle3.cpp)
 gimbal_module(scene SOURCES
   scene/scene.cpp
   scene/primitives.cpp

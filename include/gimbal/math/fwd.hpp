@@ -11,6 +11,8 @@ struct bSphere3;
 struct aabb3;
 struct ray3;
 struct hit3;
+struct triangle3;
+struct WatertightRay;
 struct color3;
 struct color4;
 enum class PlaneSide;

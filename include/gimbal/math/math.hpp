@@ -21,3 +21,4 @@
 #include "gimbal/math/quat.hpp"
 #include "gimbal/math/ray3.hpp"
 #include "gimbal/math/scalar.hpp"
+#include "gimbal/math/triangle3.hpp"
