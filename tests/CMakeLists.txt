@@ -32,3 +32,12 @@ endif()
 # No module includes a module above it (the layering table in CONVENTIONS.md).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layering.includes COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check-layering)
+
+# The scripts that counted the real data's expected values independently (tests/oracles/):
+# they must still give the numbers the tests assert. Exit 77: the data is not fetched.
+foreach(oracle quake3_counts mesh_counts)
+  add_test(NAME oracles.${oracle}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/oracles/${oracle}.py
+                   ${PROJECT_SOURCE_DIR}/data-cache/root --check)
+  set_tests_properties(oracles.${oracle} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()

@@ -314,7 +314,8 @@ TEST(MeshFile, MaterialTextureAndFlippedUv) {
   EXPECT_TRUE(checked);
 }
 
-// Expected values below were counted independently of Assimp (scripts in /tmp, not committed):
+// Expected values below were counted independently of Assimp by tests/oracles/mesh_counts.py
+// (the test oracles.mesh_counts runs it with --check):
 //   bunny.obj: grep -c '^v ' = 34,835 and grep -c '^f ' = 69,666, every face a triangle
 //     (awk over the field count), no vn or vt lines; a Python pass found all 34,835 positions
 //     referenced, distinct and no degenerate face.

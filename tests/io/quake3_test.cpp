@@ -34,8 +34,8 @@ bool HaveData() { return std::filesystem::exists(kMaps); }
 #define REQUIRE_DATA() \
   if (!HaveData()) GTEST_SKIP() << "run scripts/fetch-data for " << kMaps
 
-// Expected values below were counted independently with a Python script (zipfile + struct,
-// in /tmp, not committed) reading the same pk3:
+// Expected values below were counted independently by tests/oracles/quake3_counts.py (zipfile +
+// struct; the test oracles.quake3_counts runs it with --check) reading the same pk3:
 //   oa_dm1:     902 faces = 882 polygon + 10 mesh + 0 patch + 10 billboard; 8,284 vertices and
 //               7,532 triangles from polygon/mesh faces; 74 entities (7 info_player_deathmatch,
 //               1 info_player_start, 0 light); 31 textures used, 27 found in pak1-maps,
