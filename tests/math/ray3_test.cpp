@@ -21,16 +21,8 @@ using test::Rng;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-struct D3 {
-  double x = 0, y = 0, z = 0;
-  double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
-};
-D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-D3 operator+(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-double Dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double Len(D3 a) { return std::sqrt(Dot(a, a)); }
-D3 ToD(const point3& p) { return {p.x, p.y, p.z}; }
+using test::D3;
+using test::ToD;
 
 // Intersect with the checks every record must pass: IntersectP agrees on hit or miss, t is
 // finite and in range, nothing is NaN, u, v and the ids are as documented for these shapes.

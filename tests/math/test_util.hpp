@@ -1,6 +1,7 @@
 // Shared helpers for the math tests: GLM conversion, seeded random inputs, double references.
 #pragma once
 
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -29,6 +30,21 @@ inline float MaxRelError(const matrix4& a, const matrix4& b) {
   }
   return e;
 }
+
+// A point or vector in double precision, for reference computations.
+struct D3 {
+  double x = 0, y = 0, z = 0;
+  double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+};
+inline D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline D3 operator+(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline double Dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline double Len(D3 a) { return std::sqrt(Dot(a, a)); }
+inline D3 Cross(D3 a, D3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline D3 ToD(const point3& p) { return {p.x, p.y, p.z}; }
 
 class Rng {
  public:

@@ -26,16 +26,8 @@ using test::Rng;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-struct D3 {
-  double x = 0, y = 0, z = 0;
-};
-D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double Dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double Len(D3 a) { return std::sqrt(Dot(a, a)); }
-D3 Cross(D3 a, D3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-D3 ToD(const point3& p) { return {p.x, p.y, p.z}; }
+using test::D3;
+using test::ToD;
 
 // Every entry point on one ray and triangle: with and without a prebuilt WatertightRay,
 // Intersect and IntersectP agree on hit or miss and on the record, whose invariants hold.
