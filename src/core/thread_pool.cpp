@@ -122,23 +122,17 @@ bool ThreadPool::Drain(int worker) {
 
 void ThreadPool::RunErased(int tasks, Job job, void* fn) {
   if (tasks <= 0) return;
-  if (const CurrentTask* enclosing = Enclosing(this)) {
-    // Nested in one of this pool's tasks, whose workers are busy with the outer stage: inline,
-    // on the enclosing task's worker.
+  auto inlineOn = [&](int worker) {
     for (int t = 0; t < tasks; ++t) {
-      CurrentTask current(this, enclosing->worker);
-      job(fn, t, enclosing->worker);
+      CurrentTask current(this, worker);
+      job(fn, t, worker);
     }
-    return;
-  }
+  };
+  // Nested in one of this pool's tasks, whose workers are busy with the outer stage: inline, on
+  // the enclosing task's worker.
+  if (const CurrentTask* enclosing = Enclosing(this)) return inlineOn(enclosing->worker);
   std::lock_guard run(runMutex_);
-  if (workers_.empty() || tasks == 1) {
-    for (int t = 0; t < tasks; ++t) {
-      CurrentTask current(this, 0);
-      job(fn, t, 0);
-    }
-    return;
-  }
+  if (workers_.empty() || tasks == 1) return inlineOn(0);
   const uint64_t gen = uint64_t(++generation_) << 32;
   state_.store(gen | kClosed, std::memory_order_seq_cst);
   job_.store(job, std::memory_order_release);
