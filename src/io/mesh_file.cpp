@@ -257,10 +257,9 @@ std::string FormatName(const Assimp::Importer& importer, const std::string& path
   return ext.empty() ? "unknown" : ext.substr(1);
 }
 
-}  // namespace
-
-namespace detail {
-
+// The crease-angle normal generator LoadMeshFile uses: replaces `mesh`'s normals (splitting
+// vertices where faces meet at more than the crease angle) and keeps positions, UVs and colours
+// in step. Triangles are clockwise-front (gimbal's frame).
 void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
   const size_t triCount = mesh.indices.size() / 3;
   const float cosCrease =
@@ -336,7 +335,7 @@ void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
   mesh = std::move(out);
 }
 
-}  // namespace detail
+}  // namespace
 
 bool IsMeshFileExtension(const std::string& path) {
   static const std::array<const char*, 9> kExtensions = {".obj", ".ply", ".3ds", ".gltf", ".glb",
@@ -394,7 +393,7 @@ Scene LoadMeshFile(const std::string& path, const MeshFileOptions& options, Mesh
     Mesh mesh = ConvertMesh(path, *am, i, unsigned(scene.materials.size()));
     if (mesh.indices.empty()) continue;
     if (mesh.normals.empty() && options.generateNormals) {
-      detail::GenerateCreaseNormals(mesh, options.creaseAngleDegrees);
+      GenerateCreaseNormals(mesh, options.creaseAngleDegrees);
       st.normalsGenerated = true;
     }
     meshMap[i] = int(scene.meshes.size());

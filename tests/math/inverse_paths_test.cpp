@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gimbal/core/cpu.hpp"
+#include "math/matrix4_kernels.hpp"
 #include "math/test_util.hpp"
 
 namespace gimbal {

@@ -68,11 +68,4 @@ Scene LoadMeshFile(const std::string& path, const MeshFileOptions& options = {},
 // True for .obj .ply .3ds .gltf .glb .fbx .stl .dae .off, in any letter case.
 bool IsMeshFileExtension(const std::string& path);
 
-namespace detail {
-// The crease-angle normal generator LoadMeshFile uses, exposed for tests: replaces `mesh`'s
-// normals (splitting vertices where faces meet at more than the crease angle) and keeps
-// positions, UVs and colours in step. Triangles are clockwise-front (gimbal's frame).
-void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees);
-}  // namespace detail
-
 }  // namespace gimbal

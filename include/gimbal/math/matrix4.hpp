@@ -240,15 +240,6 @@ inline matrix4 matrix4::ProjectionHorizontalFov(float fovX, float width, float h
 }
 // clang-format on
 
-namespace detail {
-// The paths behind matrix4::InverseGeneral, which picks SSE2 or AVX2+FMA at run time; tests
-// compare each with the scalar reference.
-std::optional<matrix4> InverseGeneralScalar(const matrix4& m, float tolerance);
-std::optional<matrix4> InverseGeneralSse2(const matrix4& m, float tolerance);
-// Requires IsSupported(SimdLevel::AVX2); falls back to the SSE2 path elsewhere.
-std::optional<matrix4> InverseGeneralAvx2(const matrix4& m, float tolerance);
-}  // namespace detail
-
 // out = a * b without temporaries. `out` may alias `a` or `b`.
 inline void MatMult(matrix4& out, const matrix4& a, const matrix4& b) {
 #if GIMBAL_MATH_SSE2
