@@ -169,7 +169,7 @@ void LookAtProjection_gimbal(benchmark::State& state) {
     for (size_t i = 0; i < kMatrices; ++i) {
       const point3 eye = d.a[i].GetLoc(), at = d.b[i].GetLoc();
       const float fov = 0.5f + 1e-4f * static_cast<float>(i);  // varies: no hoisting
-      d.out[i] = matrix4::CameraLookAt(eye, at, point3::UnitY()) *
+      d.out[i] = matrix4::CameraLookAt(eye, at, point3::UnitY) *
                  matrix4::PerspectiveFovLH(fov, 1.7777f, 0.1f, 100.0f);
     }
     benchmark::DoNotOptimize(d.out.data());

@@ -31,7 +31,7 @@ int Run(const Options& o) {
   const matrix4 world = matrix4::YRot(DegToRad(30.0f)) * matrix4::XRot(DegToRad(20.0f)) *
                         matrix4::Translation({0.0f, 0.5f, 5.0f});
   const point3 eye{0.0f, 2.0f, -1.0f}, target{0.0f, 0.5f, 5.0f};
-  const matrix4 view = matrix4::CameraLookAt(eye, target, point3::UnitY());
+  const matrix4 view = matrix4::CameraLookAt(eye, target, point3::UnitY);
   const matrix4 projection =
       matrix4::ProjectionHorizontalFov(DegToRad(o.fovDegrees), w, h, 0.1f, 100.0f);
   const matrix4 viewport = matrix4::Viewport(w, h);

@@ -182,7 +182,7 @@ Mesh ConvertMesh(const std::string& path, const aiMesh& am, unsigned meshIndex,
     out.normals.reserve(n);
     for (unsigned i = 0; i < n; ++i) {
       // A non-finite normal would poison lighting; zero marks it unusable instead.
-      out.normals.push_back(Finite(am.mNormals[i]) ? ToGimbal(am.mNormals[i]) : point3::Zero());
+      out.normals.push_back(Finite(am.mNormals[i]) ? ToGimbal(am.mNormals[i]) : point3::Zero);
     }
   }
   std::vector<uv2>* uvSets[2] = {&out.uv0, &out.uv1};
@@ -271,7 +271,7 @@ void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     const point3& b = mesh.positions[mesh.indices[3 * t + 1]];
     const point3& c = mesh.positions[mesh.indices[3 * t + 2]];
     const point3 n = (b - a) ^ (c - a);
-    faceN[t] = n.MagSquared() > 0.0f ? n.Normalized() : point3::Zero();
+    faceN[t] = n.MagSquared() > 0.0f ? n.Normalized() : point3::Zero;
   }
   // Corners grouped by position, not by vertex index: vertices split for UV seams still
   // smooth across the seam.
@@ -312,7 +312,7 @@ void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
   for (size_t c = 0; c < mesh.indices.size(); ++c) {
     const uint32_t old = mesh.indices[c];
     const point3& own = faceN[c / 3];
-    point3 sum = point3::Zero(), all = point3::Zero();
+    point3 sum = point3::Zero, all = point3::Zero;
     for (uint32_t j = start[posId[old]]; j < start[posId[old] + 1]; ++j) {
       const size_t other = corners[j];
       const point3 contrib = faceN[other / 3] * cornerAngle(other);
@@ -321,7 +321,7 @@ void GenerateCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     }
     // A degenerate face has no direction of its own: it takes the smooth average around it.
     if (sum.MagSquared() == 0.0f) sum = all;
-    const point3 n = sum.MagSquared() > 0.0f ? sum.Normalized() : point3::UnitY();
+    const point3 n = sum.MagSquared() > 0.0f ? sum.Normalized() : point3::UnitY;
     const auto [it, added] = made.try_emplace({old, n.x, n.y, n.z}, uint32_t(out.positions.size()));
     if (added) {
       out.positions.push_back(mesh.positions[old]);

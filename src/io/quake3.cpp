@@ -312,7 +312,7 @@ class Loader {
   void AddEntityObject(const std::string& cls, const Entity& e, size_t at) {
     if (cls == "info_player_deathmatch" || cls == "info_player_start" ||
         cls == "team_CTF_redspawn" || cls == "team_CTF_bluespawn") {
-      const point3 origin = ParseVector(e, "origin", point3::Zero(), at);
+      const point3 origin = ParseVector(e, "origin", point3::Zero, at);
       const float yaw = ParseFloat(e, "angle", 0.0f, at) * std::numbers::pi_v<float> / 180.0f;
       Camera c;
       c.name = cls + " " + std::to_string(scene_.cameras.size());
@@ -326,7 +326,7 @@ class Loader {
     } else if (cls == "light") {
       Light li;
       li.type = LightType::Point;
-      li.position = Convert(ParseVector(e, "origin", point3::Zero(), at));
+      li.position = Convert(ParseVector(e, "origin", point3::Zero, at));
       li.range = ParseFloat(e, "light", 300.0f, at);
       point3 c = ParseVector(e, "_color", {1.0f, 1.0f, 1.0f}, at);
       if (std::max({c.x, c.y, c.z}) > 1.0f) c /= 255.0f;  // some maps give 0..255

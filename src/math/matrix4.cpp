@@ -66,7 +66,7 @@ namespace detail {
 LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up) {
   // Normalized() rescales lengths outside float's range; a zero direction stays zero.
   point3 a = (lookAt - loc).Normalized();
-  if (!(a.MagSquared() > 0.5f)) a = point3::UnitZ();  // loc == lookAt (or NaN)
+  if (!(a.MagSquared() > 0.5f)) a = point3::UnitZ;  // loc == lookAt (or NaN)
   // Gram-Schmidt, then a cross product with a: rounding left along a in the orthogonalized up
   // drops out of the cross product, so the frame is orthonormal however close up is to a.
   const point3 u = up.Normalized();
@@ -74,7 +74,7 @@ LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3&
   // Zero up, or up within about 1e-5 radians of the view direction: +y, or +z when the view
   // direction is itself along y.
   if (!(n.MagSquared() > 1e-10f)) {
-    const point3 f = std::fabs(a.y) < 0.9f ? point3::UnitY() : point3::UnitZ();
+    const point3 f = std::fabs(a.y) < 0.9f ? point3::UnitY : point3::UnitZ;
     n = (f - a * (f * a)) ^ a;
   }
   n.Normalize();

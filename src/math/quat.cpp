@@ -14,8 +14,8 @@ quat quat::AxisAngle(const point3& axis, float theta) {
 }
 
 quat quat::YawPitchRollZXY(float yaw, float pitch, float roll) {
-  return AxisAngle(point3::UnitZ(), roll) * AxisAngle(point3::UnitX(), pitch) *
-         AxisAngle(point3::UnitY(), yaw);
+  return AxisAngle(point3::UnitZ, roll) * AxisAngle(point3::UnitX, pitch) *
+         AxisAngle(point3::UnitY, yaw);
 }
 
 quat quat::FromMatrix(const matrix4& m) {
@@ -87,7 +87,7 @@ void quat::ToAxisAngle(point3& axis, float& theta) const {
   // |(x, y, z)| = sin(theta / 2) without the cancellation of sqrt(1 - w^2) at small angles.
   const float s = point3(q.x, q.y, q.z).Mag();
   theta = 2.0f * std::atan2(s, q.w);
-  axis = s > 0.0f ? point3(q.x, q.y, q.z) / s : point3::UnitX();
+  axis = s > 0.0f ? point3(q.x, q.y, q.z) / s : point3::UnitX;
 }
 
 quat quat::Inverse() const {

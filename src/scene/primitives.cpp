@@ -150,7 +150,7 @@ PatchPoint EvaluatePatch(const std::array<point3, 16>& control, Param u, Param v
 point3 SurfaceNormal(const PatchPoint& p) {
   const point3 n = p.dPdu ^ p.dPdv;
   const bool valid = n.Mag() > 1e-6f * p.dPdu.Mag() * p.dPdv.Mag() && IsFinite(n);
-  return valid ? n.Normalized() : point3::Zero();
+  return valid ? n.Normalized() : point3::Zero;
 }
 
 // The normal at a degenerate grid point, taken a little way toward the patch's centre: 1/1000,
@@ -161,9 +161,9 @@ point3 NormalNear(const std::array<point3, 16>& control, Param u, Param v) {
       return Param{1000 * t.k + (2 * t.k > t.n ? -step : step), 1000 * t.n};
     };
     const point3 n = SurfaceNormal(EvaluatePatch(control, inward(u), inward(v)));
-    if (n != point3::Zero()) return n;
+    if (n != point3::Zero) return n;
   }
-  return point3::UnitY();
+  return point3::UnitY;
 }
 
 void Finish(Mesh& m, const char* name, int material) {
@@ -204,7 +204,7 @@ Mesh Box(const point3& halfExtents, int material) {
   for (const point3& n : normals) {
     // Across u and down v with u ^ v = n, so the grid's front is the outside; sides run
     // horizontally with v pointing down, top and bottom with u along +x.
-    const point3 u = n.y != 0.0f ? point3::UnitX() : (n ^ point3::UnitY());
+    const point3 u = n.y != 0.0f ? point3::UnitX : (n ^ point3::UnitY);
     const point3 v = n ^ u;
     AddGrid(m, 1, 1, false, false, [&](int i, float column) {
       const float s = 2.0f * column - 1.0f, t = 2.0f * static_cast<float>(i) - 1.0f;
@@ -226,7 +226,7 @@ Mesh Torus(float majorRadius, float minorRadius, int majorSegments, int minorSeg
     const float alpha = RingAngle(static_cast<float>(i), majorSegments);
     const float beta = RingAngle(column, minorSegments);
     const point3 radial(std::cos(alpha), 0.0f, std::sin(alpha));
-    const point3 normal = radial * std::cos(beta) + point3::UnitY() * std::sin(beta);
+    const point3 normal = radial * std::cos(beta) + point3::UnitY * std::sin(beta);
     return GridVertex{radial * majorRadius + normal * minorRadius,
                       normal,
                       {static_cast<float>(i) / static_cast<float>(majorSegments),
@@ -244,7 +244,7 @@ Mesh Plane(float width, float depth, int divisionsX, int divisionsZ, int materia
   AddGrid(m, divisionsZ, divisionsX, false, false, [&](int i, float column) {
     const float u = column / static_cast<float>(divisionsX);
     const float v = static_cast<float>(i) / static_cast<float>(divisionsZ);
-    return GridVertex{{(u - 0.5f) * width, 0.0f, (0.5f - v) * depth}, point3::UnitY(), {u, v}};
+    return GridVertex{{(u - 0.5f) * width, 0.0f, (0.5f - v) * depth}, point3::UnitY, {u, v}};
   });
   Finish(m, "plane", material);
   return m;
@@ -301,7 +301,7 @@ Mesh Teapot(float size, int tessellation, int material) {
         const Param u{i, n}, v{j, n};
         const PatchPoint p = EvaluatePatch(control, u, v);
         point3 normal = SurfaceNormal(p);
-        if (normal == point3::Zero()) normal = NormalNear(control, u, v);
+        if (normal == point3::Zero) normal = NormalNear(control, u, v);
         grid[static_cast<size_t>(i * side + j)] = {p.position,
                                                    normal,
                                                    {static_cast<float>(j) / static_cast<float>(n),
@@ -323,7 +323,7 @@ Mesh Teapot(float size, int tessellation, int material) {
       const point3& a = grid[static_cast<size_t>(ia * side + ja)].position;
       const point3& b = grid[static_cast<size_t>(ib * side + jb)].position;
       const point3& c = grid[static_cast<size_t>(ic * side + jc)].position;
-      if (((b - a) ^ (c - a)) == point3::Zero()) return;  // zero area: a collapsed row
+      if (((b - a) ^ (c - a)) == point3::Zero) return;  // zero area: a collapsed row
       const uint32_t va = vertex(ia, ja), vb = vertex(ib, jb), vc = vertex(ic, jc);
       AddTriangle(m, va, vb, vc);
     };

@@ -208,7 +208,7 @@ TEST(MeshFile, TessellatedSphereGetsSmoothRadialNormals) {
   EXPECT_EQ(m.TriangleCount(), size_t(2 * segments * (rings - 1)));
   // Smooth everywhere: no vertex was split.
   EXPECT_EQ(m.positions.size(), size_t(bottom));
-  ExpectOutward(m, point3::Zero());
+  ExpectOutward(m, point3::Zero);
   float worst = 1.0f;
   for (size_t i = 0; i < m.positions.size(); ++i) {
     worst = std::min(worst, m.normals[i] * m.positions[i].Normalized());

@@ -263,12 +263,12 @@ TEST_P(Batch, ZeroLengthNormalsStayZero) {
   Rng rng(4);
   const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
   std::vector<point3> in = RandomPoints(rng, 37, 1.0f);
-  for (size_t i : {0u, 3u, 4u, 5u, 8u, 15u, 16u, 17u, 31u, 32u, 36u}) in[i] = point3::Zero();
+  for (size_t i : {0u, 3u, 4u, 5u, 8u, 15u, 16u, 17u, 31u, 32u, 36u}) in[i] = point3::Zero;
   std::vector<point3> out(in.size());
   TransformNormals(level(), in, std::span<point3>(out), nm);
   for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] == point3::Zero()) {
-      EXPECT_EQ(out[i], point3::Zero()) << "element " << i;
+    if (in[i] == point3::Zero) {
+      EXPECT_EQ(out[i], point3::Zero) << "element " << i;
     } else {
       EXPECT_NEAR(out[i].Mag(), 1.0f, 1e-6f) << "element " << i;
     }
@@ -286,7 +286,7 @@ TEST_P(Batch, ZeroLengthNormalsStayZero) {
   for (size_t i = 0; i < planar.size(); ++i) {
     ASSERT_TRUE(IsFinite(out2[i])) << "element " << i;
     if (i % 3) {
-      EXPECT_EQ(out2[i], point3::Zero()) << "element " << i;
+      EXPECT_EQ(out2[i], point3::Zero) << "element " << i;
     }
   }
   EXPECT_TRUE(Agrees<point3>(level(), Op::Normals, planar, out2,

@@ -129,8 +129,8 @@ std::vector<point3> Cloud(Rng& rng, size_t n) {
 
 TEST(BSphere3, SeedConstructorUsesTheFarthestPoint) {
   const std::vector<point3> pts = {{1, 0, 0}, {0, -3, 0}, {0, 0, 2}, {1, 1, 1}};
-  const bSphere3 s(point3::Zero(), pts.begin(), pts.end());
-  EXPECT_EQ(s.loc, point3::Zero());
+  const bSphere3 s(point3::Zero, pts.begin(), pts.end());
+  EXPECT_EQ(s.loc, point3::Zero);
   EXPECT_FLOAT_EQ(s.radius, 3.0f);
   // Any iterator type; the span overload agrees.
   const std::list<point3> lst(pts.begin(), pts.end());
@@ -160,7 +160,7 @@ TEST(BSphere3, SeedConstructorUsesTheFarthestPoint) {
 TEST(BSphere3, TightOfNothingOrOnePoint) {
   const bSphere3 e = bSphere3::Tight({});
   EXPECT_EQ(e.radius, 0.0f);
-  EXPECT_EQ(e.loc, point3::Zero());
+  EXPECT_EQ(e.loc, point3::Zero);
   const point3 p(3, -4, 5);
   const bSphere3 one = bSphere3::Tight(std::span<const point3>(&p, 1));
   EXPECT_EQ(one.radius, 0.0f);
@@ -537,7 +537,7 @@ TEST(BSphere3, IntersectRayFarAwaySphere) {
       const bSphere3 s(1.0f, dir * dist);
       // Aim at a point well within the silhouette.
       const point3 aim = s.loc + rng.UnitVector() * rng.Uniform(0.0f, 0.7f);
-      const ray3 r(point3::Zero(), aim.Normalized());
+      const ray3 r(point3::Zero, aim.Normalized());
       const auto got = s.IntersectRay(r);
       const auto ref = RayReference(s, r);
       ASSERT_TRUE(ref.has_value());

@@ -210,9 +210,9 @@ TEST(Matrix4ClosedForm, XYZRotRows) {
     ExpectRows(matrix4::ZRot(t), {{c, s, 0, 0}, {-s, c, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}, 1e-6f);
   }
   // Left-handed quarter turns: y -> z about x, z -> x about y, x -> y about z.
-  EXPECT_TRUE(ApproxEqual(point3::UnitY() * matrix4::XRot(kHalfPi), point3::UnitZ(), 1e-6f));
-  EXPECT_TRUE(ApproxEqual(point3::UnitZ() * matrix4::YRot(kHalfPi), point3::UnitX(), 1e-6f));
-  EXPECT_TRUE(ApproxEqual(point3::UnitX() * matrix4::ZRot(kHalfPi), point3::UnitY(), 1e-6f));
+  EXPECT_TRUE(ApproxEqual(point3::UnitY * matrix4::XRot(kHalfPi), point3::UnitZ, 1e-6f));
+  EXPECT_TRUE(ApproxEqual(point3::UnitZ * matrix4::YRot(kHalfPi), point3::UnitX, 1e-6f));
+  EXPECT_TRUE(ApproxEqual(point3::UnitX * matrix4::ZRot(kHalfPi), point3::UnitY, 1e-6f));
 }
 
 TEST(Matrix4ClosedForm, AxisAngleRows) {
@@ -235,9 +235,9 @@ TEST(Matrix4ClosedForm, AxisAngleRows) {
     ExpectRows(matrix4::AxisAngle(raw, static_cast<float>(t)), rows, 2e-6f);
   }
   for (float t : kAngles) {
-    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitX(), t), matrix4::XRot(t)), 1e-6f);
-    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitY(), t), matrix4::YRot(t)), 1e-6f);
-    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitZ(), t), matrix4::ZRot(t)), 1e-6f);
+    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitX, t), matrix4::XRot(t)), 1e-6f);
+    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitY, t), matrix4::YRot(t)), 1e-6f);
+    EXPECT_LT(MaxAbsDiff(matrix4::AxisAngle(point3::UnitZ, t), matrix4::ZRot(t)), 1e-6f);
   }
 }
 
@@ -404,9 +404,9 @@ TEST(Matrix4VsGlm, YawPitchRollZXYEqualsYawPitchRoll) {
   }
   // Roll is applied first, then pitch, then yaw.
   const float yaw = 0.4f, pitch = -0.7f, roll = 1.3f;
-  const matrix4 expected = matrix4::AxisAngle(point3::UnitZ(), roll) *
-                           matrix4::AxisAngle(point3::UnitX(), pitch) *
-                           matrix4::AxisAngle(point3::UnitY(), yaw);
+  const matrix4 expected = matrix4::AxisAngle(point3::UnitZ, roll) *
+                           matrix4::AxisAngle(point3::UnitX, pitch) *
+                           matrix4::AxisAngle(point3::UnitY, yaw);
   EXPECT_LT(MaxAbsDiff(matrix4::YawPitchRollZXY(yaw, pitch, roll), expected), 2e-6f);
 }
 
@@ -536,7 +536,7 @@ TEST(Matrix4Props, ObjectLookAtFrame) {
     if ((dir.Normalized() ^ up.Normalized()).Mag() < 0.1f) continue;
     const matrix4 m = matrix4::ObjectLookAt(loc, target, up);
     // Object +z (a direction) looks at the target; row 4 is the location.
-    EXPECT_TRUE(ApproxEqual(TransformVector(point3::UnitZ(), m), dir.Normalized(), 2e-6f));
+    EXPECT_TRUE(ApproxEqual(TransformVector(point3::UnitZ, m), dir.Normalized(), 2e-6f));
     EXPECT_EQ(m.GetLoc(), loc);
     EXPECT_EQ(m.Row(3).w, 1.0f);
     EXPECT_EQ(m._14, 0.0f);
@@ -566,7 +566,7 @@ TEST(Matrix4Props, CameraLookAtPutsTargetOnZAxis) {
     EXPECT_NEAR(t.x, 0.0f, tol);
     EXPECT_NEAR(t.y, 0.0f, tol);
     EXPECT_NEAR(t.z, dir.Mag(), tol);
-    EXPECT_TRUE(ApproxEqual(loc * v, point3::Zero(), tol));
+    EXPECT_TRUE(ApproxEqual(loc * v, point3::Zero, tol));
     // Up points up on screen: its view-space y is positive, x is zero.
     const point3 u = TransformVector(up, v);
     EXPECT_GT(u.y, 0.0f);
@@ -621,7 +621,7 @@ TEST(Matrix4Props, NormalMatrixKeepsNormalsPerpendicular) {
   for (int i = 0; i < 200; ++i) {
     const matrix4 r = rng.Rigid();
     matrix4 rot = r;
-    rot.SetLoc(point3::Zero());
+    rot.SetLoc(point3::Zero);
     EXPECT_LT(MaxAbsDiff(matrix4::NormalMatrix(r), rot), 2e-6f);
   }
 }
@@ -657,13 +657,13 @@ TEST(Matrix4Props, MemberBuildersMatchFactories) {
     EXPECT_EQ(m, matrix4::ObjectLookAt(p, q, u));
     m = RandomMatrix(rng);
     m.ToObjectLookAt(p, q);
-    EXPECT_EQ(m, matrix4::ObjectLookAt(p, q, point3::UnitY()));
+    EXPECT_EQ(m, matrix4::ObjectLookAt(p, q, point3::UnitY));
     m = RandomMatrix(rng);
     m.ToCameraLookAt(p, q, u);
     EXPECT_EQ(m, matrix4::CameraLookAt(p, q, u));
     m = RandomMatrix(rng);
     m.ToCameraLookAt(p, q);
-    EXPECT_EQ(m, matrix4::CameraLookAt(p, q, point3::UnitY()));
+    EXPECT_EQ(m, matrix4::CameraLookAt(p, q, point3::UnitY));
     const matrix4 r = rng.Rigid();
     m = RandomMatrix(rng);
     m.ToInverse(r);
@@ -720,7 +720,7 @@ void ExpectProperFrame(const point3& loc, const point3& target, const point3& up
     EXPECT_NEAR(matrix4::Determinant(m), 1.0f, 1e-5f) << m;
   }
   const point3 dir = target - loc;
-  const point3 expectA = dir.MagSquared() > 0.0f ? dir.Normalized() : point3::UnitZ();
+  const point3 expectA = dir.MagSquared() > 0.0f ? dir.Normalized() : point3::UnitZ;
   EXPECT_TRUE(ApproxEqual(o.GetA(), expectA, 1e-6f)) << o;
   EXPECT_EQ(o.GetLoc(), loc);
   EXPECT_LT(MaxAbsDiff(o * c, matrix4::Identity), 1e-4f);
@@ -729,8 +729,8 @@ void ExpectProperFrame(const point3& loc, const point3& target, const point3& up
 TEST(Matrix4Degenerate, LookAtUpParallelToView) {
   const point3 loc(1.0f, 2.0f, 3.0f);
   // Along y with up = +y: the fallback must not pick y again.
-  ExpectProperFrame(loc, loc + point3(0, 5, 0), point3::UnitY());
-  ExpectProperFrame(loc, loc + point3(0, -5, 0), point3::UnitY());
+  ExpectProperFrame(loc, loc + point3(0, 5, 0), point3::UnitY);
+  ExpectProperFrame(loc, loc + point3(0, -5, 0), point3::UnitY);
   ExpectProperFrame(loc, loc + point3(0, 5, 0), point3(0, -2, 0));
   Rng rng(601);
   for (int i = 0; i < 200; ++i) {
@@ -747,12 +747,12 @@ TEST(Matrix4Degenerate, LookAtUpParallelToView) {
 
 TEST(Matrix4Degenerate, LookAtZeroUpAndCoincidentPoints) {
   const point3 loc(-4.0f, 0.5f, 7.0f);
-  ExpectProperFrame(loc, loc + point3(1, 2, 3), point3::Zero());
-  ExpectProperFrame(loc, loc + point3(0, 1, 0), point3::Zero());
-  ExpectProperFrame(loc, loc, point3::UnitY());  // view direction falls back to +z
-  ExpectProperFrame(loc, loc, point3::UnitZ());  // ... and then up is parallel to it
-  ExpectProperFrame(loc, loc, point3::Zero());
-  ExpectProperFrame(point3::Zero(), point3::Zero(), point3(1e-30f, 0, 0));
+  ExpectProperFrame(loc, loc + point3(1, 2, 3), point3::Zero);
+  ExpectProperFrame(loc, loc + point3(0, 1, 0), point3::Zero);
+  ExpectProperFrame(loc, loc, point3::UnitY);  // view direction falls back to +z
+  ExpectProperFrame(loc, loc, point3::UnitZ);  // ... and then up is parallel to it
+  ExpectProperFrame(loc, loc, point3::Zero);
+  ExpectProperFrame(point3::Zero, point3::Zero, point3(1e-30f, 0, 0));
 }
 
 // Just outside the fallback cone (about 1e-5 rad) up is used as given; the frame must still be
@@ -905,12 +905,12 @@ TEST(Matrix4Degenerate, NormalMatrixOfFlatteningScale) {
         matrix4::Scale(point3(rng.Uniform(0.5f, 2.0f), rng.Uniform(0.5f, 2.0f), 0.0f)) * r;
     const matrix4 nm = matrix4::NormalMatrix(m);
     EXPECT_TRUE(IsFinite(nm)) << nm;
-    const point3 n = TransformNormal(point3::UnitZ(), nm);
+    const point3 n = TransformNormal(point3::UnitZ, nm);
     EXPECT_TRUE(IsFinite(n));
     EXPECT_NEAR(std::fabs(n * r.GetA()), 1.0f, 1e-5f) << nm;
     // The limit of the non-singular case Scale(., ., eps): same direction.
     const matrix4 thin = matrix4::Scale(point3(m.GetN().Mag(), m.GetO().Mag(), 1e-3f)) * r;
-    EXPECT_GT(n * TransformNormal(point3::UnitZ(), matrix4::NormalMatrix(thin)), 0.999f);
+    EXPECT_GT(n * TransformNormal(point3::UnitZ, matrix4::NormalMatrix(thin)), 0.999f);
   }
   for (const point3& s : {point3(0, 0, 0), point3(1, 0, 0), point3(0, 3, 0), point3(1, 1, 0)}) {
     const matrix4 nm = matrix4::NormalMatrix(matrix4::Scale(s));
@@ -920,10 +920,10 @@ TEST(Matrix4Degenerate, NormalMatrixOfFlatteningScale) {
 }
 
 TEST(Matrix4Degenerate, AxisAngleZeroAxisIsIdentity) {
-  EXPECT_EQ(matrix4::AxisAngle(point3::Zero(), 1.0f), matrix4::Identity);
-  EXPECT_EQ(matrix4::AxisAngle(point3::Zero(), 0.0f), matrix4::Identity);
+  EXPECT_EQ(matrix4::AxisAngle(point3::Zero, 1.0f), matrix4::Identity);
+  EXPECT_EQ(matrix4::AxisAngle(point3::Zero, 0.0f), matrix4::Identity);
   matrix4 m = matrix4::Scale(3.0f);
-  m.ToAxisAngle(point3::Zero(), 2.0f);
+  m.ToAxisAngle(point3::Zero, 2.0f);
   EXPECT_EQ(m, matrix4::Identity);
 }
 

@@ -69,7 +69,7 @@ TEST(Plane3, CollinearOrCoincidentPointsGiveAnInvalidPlane) {
     const plane3 p(c[0], c[1], c[2]);
     EXPECT_FALSE(HasNaN(p));
     EXPECT_FALSE(p.IsValid());
-    EXPECT_EQ(p.n, point3::Zero());
+    EXPECT_EQ(p.n, point3::Zero);
     EXPECT_EQ(p.d, 0.0f);
   }
 }
@@ -446,7 +446,7 @@ TEST(Plane3, TransformKeepsPointsOnThePlaneAndSidesApart) {
     ASSERT_TRUE(out.IsValid());
     EXPECT_NEAR(out.n.Mag(), 1.0f, 1e-5f);
     // Tangent basis of the plane.
-    const point3 u = (std::fabs(pl.n.x) < 0.9f ? point3::UnitX() : point3::UnitY()) ^ pl.n;
+    const point3 u = (std::fabs(pl.n.x) < 0.9f ? point3::UnitX : point3::UnitY) ^ pl.n;
     const point3 tu = u.Normalized(), tv = pl.n ^ tu;
     for (int k = 0; k < 10; ++k) {
       const point3 q = o + tu * rng.Uniform(-10.0f, 10.0f) + tv * rng.Uniform(-10.0f, 10.0f);

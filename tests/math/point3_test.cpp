@@ -21,10 +21,10 @@ TEST(Point3, DefaultIsZeroAndIndexing) {
   EXPECT_EQ(p[2], 3.0f);
   p[1] = 5.0f;
   EXPECT_EQ(p.y, 5.0f);
-  EXPECT_EQ(point3::UnitX(), point3(1, 0, 0));
-  EXPECT_EQ(point3::UnitY(), point3(0, 1, 0));
-  EXPECT_EQ(point3::UnitZ(), point3(0, 0, 1));
-  EXPECT_EQ(point3::Zero(), z);
+  EXPECT_EQ(point3::UnitX, point3(1, 0, 0));
+  EXPECT_EQ(point3::UnitY, point3(0, 1, 0));
+  EXPECT_EQ(point3::UnitZ, point3(0, 0, 1));
+  EXPECT_EQ(point3::Zero, z);
 }
 
 TEST(Point3, ArithmeticOperators) {
@@ -62,10 +62,10 @@ TEST(Point3, DotIsStarCrossIsCaret) {
   EXPECT_EQ(Cross(a, b), (a ^ b));
   // Right-hand rule of the formula: x ^ y = z, y ^ z = x, z ^ x = y (left-handed frame: same
   // formula, only the picture is mirrored).
-  EXPECT_EQ((point3::UnitX() ^ point3::UnitY()), point3::UnitZ());
-  EXPECT_EQ((point3::UnitY() ^ point3::UnitZ()), point3::UnitX());
-  EXPECT_EQ((point3::UnitZ() ^ point3::UnitX()), point3::UnitY());
-  EXPECT_EQ((point3::UnitY() ^ point3::UnitX()), -point3::UnitZ());
+  EXPECT_EQ((point3::UnitX ^ point3::UnitY), point3::UnitZ);
+  EXPECT_EQ((point3::UnitY ^ point3::UnitZ), point3::UnitX);
+  EXPECT_EQ((point3::UnitZ ^ point3::UnitX), point3::UnitY);
+  EXPECT_EQ((point3::UnitY ^ point3::UnitX), -point3::UnitZ);
 }
 
 TEST(Point3, CaretPrecedenceNeedsParentheses) {
@@ -137,9 +137,9 @@ TEST(Point3, NormalizeGivesUnitLengthSameDirection) {
 TEST(Point3, NormalizeZeroStaysZeroNoNaN) {
   point3 z;
   z.Normalize();
-  EXPECT_EQ(z, point3::Zero());
-  const point3 n = point3::Zero().Normalized();
-  EXPECT_EQ(n, point3::Zero());
+  EXPECT_EQ(z, point3::Zero);
+  const point3 n = point3::Zero.Normalized();
+  EXPECT_EQ(n, point3::Zero);
   EXPECT_TRUE(IsFinite(n));
 }
 

@@ -72,9 +72,9 @@ TEST(Quat, AxisAngleMatchesGlmAngleAxis) {
     EXPECT_NEAR(q.Mag(), 1.0f, 1e-6f);
   }
   // Positive angles follow matrix4's convention: a quarter turn about z takes x to y.
-  EXPECT_TRUE(ApproxEqual(quat::AxisAngle(point3::UnitZ(), kHalfPi).Rotate(point3::UnitX()),
-                          point3::UnitY(), 1e-6f));
-  EXPECT_EQ(quat::AxisAngle(point3::Zero(), 1.0f), quat());
+  EXPECT_TRUE(ApproxEqual(quat::AxisAngle(point3::UnitZ, kHalfPi).Rotate(point3::UnitX),
+                          point3::UnitY, 1e-6f));
+  EXPECT_EQ(quat::AxisAngle(point3::Zero, 1.0f), quat());
 }
 
 TEST(Quat, ToMatrixEqualsAxisAngleMatrix) {
@@ -103,10 +103,10 @@ TEST(Quat, FromMatrixRoundTripsRandom) {
 
 TEST(Quat, FromMatrixRoundTripsNearZeroAndPi) {
   Rng rng(704);
-  const point3 axes[] = {point3::UnitX(),
-                         point3::UnitY(),
-                         point3::UnitZ(),
-                         -point3::UnitX(),
+  const point3 axes[] = {point3::UnitX,
+                         point3::UnitY,
+                         point3::UnitZ,
+                         -point3::UnitX,
                          point3(1, 1, 0).Normalized(),
                          point3(1, -1, 1).Normalized()};
   const float angles[] = {0.0f,        1e-6f, 1e-4f, -1e-3f,     kPi - 1e-3f,
@@ -160,9 +160,9 @@ TEST(Quat, ProductOrderMatchesMatrices) {
     }
   }
   // Quarter turn about z, then about x: x -> y -> z.
-  const quat z = quat::AxisAngle(point3::UnitZ(), kHalfPi),
-             x = quat::AxisAngle(point3::UnitX(), kHalfPi);
-  EXPECT_TRUE(ApproxEqual((z * x).Rotate(point3::UnitX()), point3::UnitZ(), 1e-6f));
+  const quat z = quat::AxisAngle(point3::UnitZ, kHalfPi),
+             x = quat::AxisAngle(point3::UnitX, kHalfPi);
+  EXPECT_TRUE(ApproxEqual((z * x).Rotate(point3::UnitX), point3::UnitZ, 1e-6f));
 }
 
 TEST(Quat, RotateEqualsMatrix) {
@@ -361,12 +361,12 @@ TEST(QuatFromTo, IdenticalOppositeAndZero) {
     EXPECT_TRUE(ApproxEqual(q.Rotate(v.Normalized()), -v.Normalized(), 1e-5f)) << v;
     EXPECT_NEAR(AngleBetween(quat(), q), kPi, 1e-5);
   }
-  for (const point3& a : {point3::UnitX(), point3::UnitY(), point3::UnitZ(), -point3::UnitX()}) {
+  for (const point3& a : {point3::UnitX, point3::UnitY, point3::UnitZ, -point3::UnitX}) {
     const quat q = quat::FromTo(a, -a);
     EXPECT_TRUE(ApproxEqual(q.Rotate(a), -a, 1e-6f)) << a;
   }
-  EXPECT_EQ(quat::FromTo(point3::Zero(), point3::UnitX()), quat());
-  EXPECT_EQ(quat::FromTo(point3::UnitX(), point3::Zero()), quat());
+  EXPECT_EQ(quat::FromTo(point3::Zero, point3::UnitX), quat());
+  EXPECT_EQ(quat::FromTo(point3::UnitX, point3::Zero), quat());
 }
 
 // Shortest arc computed in double, rounded to a float quaternion: shows what float can hold.
@@ -437,7 +437,7 @@ TEST(Quat, ToAxisAngleRoundTrip) {
   float th = -1.0f;
   quat().ToAxisAngle(a, th);
   EXPECT_EQ(th, 0.0f);
-  EXPECT_EQ(a, point3::UnitX());
+  EXPECT_EQ(a, point3::UnitX);
 }
 
 // Small rotations are common (per-frame deltas); the axis must stay unit and the angle accurate.

@@ -59,7 +59,7 @@ TEST(Hit3, LayoutAndDefaults) {
   EXPECT_EQ(h.v, 0.0f);
   EXPECT_EQ(h.primitive, 0xFFFFFFFFu);
   EXPECT_EQ(h.instance, 0xFFFFFFFFu);
-  EXPECT_EQ(h.normal, point3::Zero());
+  EXPECT_EQ(h.normal, point3::Zero);
 }
 
 // --- planes ---------------------------------------------------------------------------------
@@ -102,7 +102,7 @@ TEST(RayPlane, KnownCases) {
   EXPECT_FALSE(Query(ray3(point3(0, 0, 1), point3(1, 1, 0)), kZ0).has_value());
   EXPECT_FALSE(Query(ray3(point3(0, 0, 0), point3(1, 1, 0)), kZ0).has_value());
   EXPECT_FALSE(Query(ray3(point3(0, 0, 0), point3(1, 1, 0), -kInf), kZ0).has_value());
-  EXPECT_FALSE(Query(ray3(point3(0, 0, 1), point3::Zero()), kZ0).has_value());
+  EXPECT_FALSE(Query(ray3(point3(0, 0, 1), point3::Zero), kZ0).has_value());
   EXPECT_FALSE(Query(ray3(point3(0, 0, 1), point3(0, 0, -1)), plane3()).has_value());
   // A crossing beyond float's range (subnormal direction nearly parallel) is no hit.
   EXPECT_FALSE(Query(ray3(point3(0, 0, 1e3f), point3(1, 0, -1e-40f)), kZ0).has_value());
@@ -189,7 +189,7 @@ TEST(RaySphere, KnownCases) {
   // Misses, a zero direction, a tangent ray.
   EXPECT_FALSE(Query(ray3(o, point3(0, 1, 0)), s).has_value());
   EXPECT_FALSE(Query(ray3(o, -d), s).has_value());
-  EXPECT_FALSE(Query(ray3(point3(0, 0, 5), point3::Zero()), s).has_value());
+  EXPECT_FALSE(Query(ray3(point3(0, 0, 5), point3::Zero), s).has_value());
   h = Query(ray3(point3(1, 0, 0), d), s);
   ASSERT_TRUE(h.has_value());
   EXPECT_NEAR(h->t, 5.0f, 1e-3f);
@@ -198,7 +198,7 @@ TEST(RaySphere, KnownCases) {
   h = Query(ray3(o, d), bSphere3(0.0f, point3(0, 0, 5)));
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->t, 5.0f);
-  EXPECT_EQ(h->normal, point3::Zero());
+  EXPECT_EQ(h->normal, point3::Zero);
 }
 
 TEST(RaySphere, MatchesDoubleReference) {
@@ -333,7 +333,7 @@ TEST(RayBox, KnownCases) {
   EXPECT_EQ(h->t, -6.0f);
   EXPECT_EQ(h->normal, point3(-1, 0, 0));
   // A zero direction never hits, even inside; nor does an empty box. A flat box is a rectangle.
-  EXPECT_FALSE(Query(ray3(point3(0, 0, 0), point3::Zero(), -kInf), kCube).has_value());
+  EXPECT_FALSE(Query(ray3(point3(0, 0, 0), point3::Zero, -kInf), kCube).has_value());
   EXPECT_FALSE(Query(ray3(point3(0, 0, -5), d), aabb3()).has_value());
   const aabb3 flat(point3(-1, -1, 2), point3(1, 1, 2));
   r = ray3(point3(0.5f, 0.5f, 5), point3(0, 0, -1));
@@ -381,7 +381,7 @@ BoxReference BoxOracle(const aabb3& box, const ray3& r) {
                    std::min(std::fabs(t - r.tMin), std::fabs(t - r.tMax)) / (1.0 + std::fabs(t)));
       if (t < r.tMin || t > r.tMax || (ref.t && *ref.t <= t)) continue;
       ref.t = t;
-      ref.normal = point3::Zero();
+      ref.normal = point3::Zero;
       ref.normal[k] = side == 0 ? -1.0f : 1.0f;
     }
   }
@@ -446,7 +446,7 @@ TEST(RayQueries, DegenerateInputGivesNoNaN) {
   for (const point3& o : {point3(0, 0, 0), point3(0, 0, -5), point3(1, 1, 1), point3(-big, 0, 0),
                           point3(0.5f, 0.25f, 0)})
     for (const point3& d :
-         {point3::Zero(), point3(tiny, 0, 0), point3(0, 0, tiny), point3(1, tiny, -tiny),
+         {point3::Zero, point3(tiny, 0, 0), point3(0, 0, tiny), point3(1, tiny, -tiny),
           point3(big, big, big), point3(1, 0, 0), point3(0, 0, 1), point3(1e-20f, 1e-20f, 1e-20f)})
       for (float t0 : {0.0f, -kInf, 1.0f})
         for (float t1 : {kInf, 0.0f, 2.0f}) rays.emplace_back(o, d, t0, t1);

@@ -92,7 +92,7 @@ TEST(Triangle3, WatertightRayConstants) {
   EXPECT_EQ(z.ky, 1);
   EXPECT_EQ(z.sz, 0.25f);
   // Directions with no finite shear: NaN constants.
-  for (const point3& d : {point3::Zero(), point3(kInf, 1, 0), point3(0, std::nanf(""), 1),
+  for (const point3& d : {point3::Zero, point3(kInf, 1, 0), point3(0, std::nanf(""), 1),
                           point3(0, 0, std::numeric_limits<float>::denorm_min())}) {
     const WatertightRay bad(ray3(point3(), d));
     EXPECT_TRUE(std::isnan(bad.sx) && std::isnan(bad.sy) && std::isnan(bad.sz)) << d;
@@ -145,7 +145,7 @@ TEST(Triangle3, KnownCases) {
   EXPECT_FALSE(Query(ray3(point3(-1, 0.25f, 5), point3(1, 1, 0)), kTri).has_value());
   EXPECT_FALSE(Query(ray3(point3(-1, 0.25f, 4), point3(1, 0, 0)), kTri).has_value());
   // Directions with no shear never hit.
-  for (const point3& bad : {point3::Zero(), point3(0, 0, kInf), point3(std::nanf(""), 0, 1)})
+  for (const point3& bad : {point3::Zero, point3(0, 0, kInf), point3(std::nanf(""), 0, 1)})
     EXPECT_FALSE(Query(ray3(o, bad), kTri).has_value()) << bad;
 }
 
@@ -161,7 +161,7 @@ TEST(Triangle3, DegenerateTrianglesNeverHit) {
   int rays = 0;
   for (int iter = 0; iter < 3000; ++iter) {
     const point3 p = grid(10.0f), d = grid(2.0f), q = p + d * 3.0f;
-    if (d == point3::Zero()) continue;
+    if (d == point3::Zero) continue;
     const triangle3 tris[] = {{p, p, q},    {p, q, p},     {q, p, p},
                               {p, p, p},    {p, p + d, q}, {p + d * 2.0f, q, p},
                               {p, q, p - d}};
@@ -394,7 +394,7 @@ void ExpectWatertight(Mesh m, Rng& rng, const char* name) {
   const float scale = std::pow(10.0f, rng.Uniform(-1.0f, 2.0f));
   const matrix4 xf = matrix4::Scale(scale) * rng.Rigid();
   for (point3& p : m.vertices) p = p * xf;
-  const point3 centre = point3::Zero() * xf;
+  const point3 centre = point3::Zero * xf;
   const std::vector<point3> targets = VerticesAndEdgePoints(m, rng);
   int insideMisses = 0, outsideLeaks = 0, rays = 0;
   for (const point3& target : targets) {
@@ -491,7 +491,7 @@ TEST(Triangle3, DoubleFallbackDecidesTheSideOfAnEdge) {
   const point3 axes[] = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
   int floatZero = 0, exactNonZero = 0, exactZero = 0, wrong = 0;
   for (int iter = 0; iter < 20000; ++iter) {
-    const ray3 r(point3::Zero(), axes[iter % 6]);
+    const ray3 r(point3::Zero, axes[iter % 6]);
     const WatertightRay w(r);
     // In the ray's frame (the shear is the identity: sx = sy = 0, |sz| = 1), a point along the
     // ray at depth 1; built in world coordinates through the frame's axes.
@@ -539,7 +539,7 @@ TEST(Triangle3, TinyTrianglesNeedTheDoubleFallback) {
   // double, and a ray through the triangle hits it with the right barycentrics.
   for (float s : {1e-23f, 1e-30f, 1e-38f}) {
     const triangle3 tri(point3(-s, -s, 2), point3(2 * s, -s, 2), point3(-s, 2 * s, 2));
-    const ray3 r(point3::Zero(), point3(0, 0, 1));
+    const ray3 r(point3::Zero, point3(0, 0, 1));
     const auto h = Query(r, tri);
     ASSERT_TRUE(h.has_value()) << s;
     EXPECT_EQ(h->t, 2.0f);
@@ -583,7 +583,7 @@ TEST(Triangle3, HugeCoordinatesAreRedoneInDouble) {
   // it, and the hit is where it should be.
   for (float s : {1e13f, 1e15f, 1e18f}) {
     const triangle3 tri(point3(-s, -s, s), point3(-s, 2 * s, s), point3(2 * s, -s, s));
-    const ray3 r(point3::Zero(), point3(0, 0, 1));
+    const ray3 r(point3::Zero, point3(0, 0, 1));
     const auto h = Query(r, tri);
     ASSERT_TRUE(h.has_value()) << s;
     EXPECT_FLOAT_EQ(h->t, s);
@@ -608,9 +608,9 @@ TEST(Triangle3, DegenerateInputGivesNoNaN) {
       triangle3(point3(kInf, 0, 5), point3(0, 1, 5), point3(1, 0, 5)),
   };
   int hits = 0;
-  for (const point3& o : {point3(0.25f, 0.25f, 0), point3::Zero(), point3(0, 0, -big)})
+  for (const point3& o : {point3(0.25f, 0.25f, 0), point3::Zero, point3(0, 0, -big)})
     for (const point3& d :
-         {point3::Zero(), point3(0, 0, 1), point3(0, 0, tiny), point3(tiny, tiny, 1),
+         {point3::Zero, point3(0, 0, 1), point3(0, 0, tiny), point3(tiny, tiny, 1),
           point3(0, 0, big), point3(1e-20f, 0, 1e-20f), point3(0, 0, -1)})
       for (float t0 : {0.0f, -kInf})
         for (float t1 : {kInf, 1.0f})

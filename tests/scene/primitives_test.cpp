@@ -257,10 +257,10 @@ TEST(Plane, FacesUpAndCoversItsRectangle) {
     ExpectWellFormed(m);
     EXPECT_EQ(m.positions.size(), size_t((dx + 1) * (dz + 1)));
     EXPECT_EQ(m.TriangleCount(), size_t(2 * dx * dz));
-    ExpectOutward(m, [](const Tri&) { return point3::UnitY(); });
+    ExpectOutward(m, [](const Tri&) { return point3::UnitY; });
     for (size_t v = 0; v < m.positions.size(); ++v) {
       EXPECT_EQ(m.positions[v].y, 0.0f);
-      EXPECT_EQ(m.normals[v], point3::UnitY());
+      EXPECT_EQ(m.normals[v], point3::UnitY);
     }
     const aabb3 b = m.Bounds();
     EXPECT_TRUE(ApproxEqual(b.min, {-0.5f * width, 0.0f, -0.5f * depth}));

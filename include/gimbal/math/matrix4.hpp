@@ -105,10 +105,10 @@ struct alignas(16) matrix4 {
   void ToZRot(float theta) { *this = ZRot(theta); }
   void ToAxisAngle(const point3& axis, float theta) { *this = AxisAngle(axis, theta); }
   void ToScale(const point3& s) { *this = Scale(s); }
-  void ToObjectLookAt(const point3& loc, const point3& lookAt, const point3& up = point3::UnitY()) {
+  void ToObjectLookAt(const point3& loc, const point3& lookAt, const point3& up = point3::UnitY) {
     *this = ObjectLookAt(loc, lookAt, up);
   }
-  void ToCameraLookAt(const point3& loc, const point3& lookAt, const point3& up = point3::UnitY()) {
+  void ToCameraLookAt(const point3& loc, const point3& lookAt, const point3& up = point3::UnitY) {
     *this = CameraLookAt(loc, lookAt, up);
   }
   // The seed's fast inverse: valid only for rotations, reflections and translations (rigid
@@ -136,11 +136,11 @@ struct alignas(16) matrix4 {
   //  - up zero or within about 1e-5 radians of the view direction: up falls back to +y, or to
   //    +z when the view direction is itself along y.
   static matrix4 ObjectLookAt(const point3& loc, const point3& lookAt,
-                              const point3& up = point3::UnitY());
+                              const point3& up = point3::UnitY);
   // World to view: the rigid inverse of ObjectLookAt (same fallbacks); equals
   // D3DXMatrixLookAtLH. The target lands on the +z axis of view space.
   static matrix4 CameraLookAt(const point3& loc, const point3& lookAt,
-                              const point3& up = point3::UnitY());
+                              const point3& up = point3::UnitY);
 
   // D3DXMatrixPerspectiveFovLH: vertical field of view, aspect = width / height; view-space
   // z = zn maps to depth 0 and z = zf to depth 1, and w' = z. Requires 0 < fovY < pi,

@@ -61,11 +61,14 @@ struct point3 {
   // Normalize's slow path for squared lengths outside float's normal range.
   point3& NormalizeRescaled();
 
-  static constexpr point3 Zero() { return {0.0f, 0.0f, 0.0f}; }
-  static constexpr point3 UnitX() { return {1.0f, 0.0f, 0.0f}; }
-  static constexpr point3 UnitY() { return {0.0f, 1.0f, 0.0f}; }
-  static constexpr point3 UnitZ() { return {0.0f, 0.0f, 1.0f}; }
+  // Constants are values, as color4::Black and matrix4::Identity are.
+  static const point3 Zero, UnitX, UnitY, UnitZ;
 };
+
+inline constexpr point3 point3::Zero{0.0f, 0.0f, 0.0f};
+inline constexpr point3 point3::UnitX{1.0f, 0.0f, 0.0f};
+inline constexpr point3 point3::UnitY{0.0f, 1.0f, 0.0f};
+inline constexpr point3 point3::UnitZ{0.0f, 0.0f, 1.0f};
 
 constexpr point3 operator+(const point3& a, const point3& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
