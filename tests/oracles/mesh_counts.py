@@ -30,6 +30,8 @@ import struct
 import sys
 import time
 
+import oracle_check
+
 DEFAULT_ROOT = str(pathlib.Path(__file__).resolve().parents[2] / "data-cache" / "root")
 MODELS = "usr/share/glmark2/models"
 
@@ -213,15 +215,8 @@ def main(argv):
             want = EXPECTED[name].get(k)
             mark = "" if want is None else ("  ok" if want == v else f"  MISMATCH: expected {want!r}")
             print(f"  {k:32} {v if v != '' else '(none)'!s:>14}{mark}")
-        for k, want in EXPECTED[name].items():
-            if r.get(k) != want:
-                mismatches.append(f"{name}: {k} = {r.get(k)!r}, the C++ test expects {want!r}")
-    if check:
-        for m in mismatches:
-            print("MISMATCH " + m)
-        print("check: " + ("FAILED" if mismatches else "all expected values match"))
-        return 1 if mismatches else 0
-    return 0
+        oracle_check.compare(name, r, EXPECTED[name], mismatches)
+    return oracle_check.verdict(mismatches, check)
 
 
 if __name__ == "__main__":

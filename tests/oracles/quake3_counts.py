@@ -41,6 +41,8 @@ import pathlib
 import struct
 import sys
 import time
+
+import oracle_check
 import zipfile
 
 DEFAULT_ROOT = str(pathlib.Path(__file__).resolve().parents[2] / "data-cache" / "root")
@@ -320,15 +322,8 @@ def main(argv):
         if verbose:
             for t, w in found:
                 print(f"    {t} <- {w}")
-        for k, want in EXPECTED.get(name, {}).items():
-            if r.get(k) != want:
-                mismatches.append(f"{name}: {k} = {r.get(k)}, the C++ test expects {want}")
-    if check:
-        for m in mismatches:
-            print("MISMATCH " + m)
-        print("check: " + ("FAILED" if mismatches else "all expected values match"))
-        return 1 if mismatches else 0
-    return 0
+        oracle_check.compare(name, r, EXPECTED.get(name, {}), mismatches)
+    return oracle_check.verdict(mismatches, check)
 
 
 if __name__ == "__main__":
