@@ -8,9 +8,7 @@
 #include <string>
 
 namespace gimbal::cli {
-namespace {
-
-std::optional<double> Number(const std::string& s) {
+std::optional<double> ParseNumber(const std::string& s) {
   if (s.empty()) return std::nullopt;
   char* end = nullptr;
   const double d = std::strtod(s.c_str(), &end);
@@ -18,12 +16,10 @@ std::optional<double> Number(const std::string& s) {
   return d;
 }
 
-}  // namespace
-
 const CLI::Validator& Finite() {
   static const CLI::Validator v(
       [](std::string& s) {
-        const auto d = Number(s);
+        const auto d = ParseNumber(s);
         if (!d || !std::isfinite(*d)) return "'" + s + "' is not a finite number";
         return std::string();
       },
@@ -37,7 +33,7 @@ CLI::Validator OpenRange(double lo, double hi) {
   const std::string range = text.str();
   return CLI::Validator(
       [lo, hi, range](std::string& s) {
-        const auto d = Number(s);
+        const auto d = ParseNumber(s);
         if (!d || !(*d > lo && *d < hi)) return "'" + s + "' is not in " + range;
         return std::string();
       },
@@ -47,7 +43,7 @@ CLI::Validator OpenRange(double lo, double hi) {
 const CLI::Validator& Positive() {
   static const CLI::Validator v(
       [](std::string& s) {
-        const auto d = Number(s);
+        const auto d = ParseNumber(s);
         if (!d || !std::isfinite(*d) || !(*d > 0.0)) return "'" + s + "' is not a number above 0";
         return std::string();
       },
@@ -58,7 +54,7 @@ const CLI::Validator& Positive() {
 const CLI::Validator& NonNegative() {
   static const CLI::Validator v(
       [](std::string& s) {
-        const auto d = Number(s);
+        const auto d = ParseNumber(s);
         if (!d || !std::isfinite(*d) || !(*d >= 0.0)) return "'" + s + "' is not a number >= 0";
         return std::string();
       },

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,8 @@ struct Failure : std::runtime_error {
 // (exit 1, one "gimbal: error:" line); unknown options, missing arguments and the like are
 // usage errors (exit 2, with the usage).
 
+// The whole of `s` as a number (strtod's syntax), or nothing.
+std::optional<double> ParseNumber(const std::string& s);
 // A number that is finite (CLI11's converters take "nan" and "inf").
 const CLI::Validator& Finite();
 // A number in the open interval (lo, hi); a finite number above 0 or at least 0.

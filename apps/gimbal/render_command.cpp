@@ -8,6 +8,7 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ namespace {
 
 constexpr float kDegrees = std::numbers::pi_v<float> / 180.0f;
 // --shading and --cull name the enums' values in order (Choice).
+const std::vector<std::string> kShadingNames = {"flat", "gouraud", "phong", "depth", "normals"};
 static_assert(int(Shading::Flat) == 0 && int(Shading::Gouraud) == 1 && int(Shading::Phong) == 2 &&
               int(Shading::Depth) == 3 && int(Shading::Normals) == 4);
 static_assert(int(CullMode::None) == 0 && int(CullMode::CW) == 1 && int(CullMode::CCW) == 2);
@@ -51,15 +53,9 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 }
 
 float ParseFloat(const std::string& s, const std::string& what) {
-  size_t used = 0;
-  float v = 0.0f;
-  try {
-    v = std::stof(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || !std::isfinite(v))
-    throw Failure(what + ": '" + s + "' is not a finite number");
+  const std::optional<double> d = ParseNumber(s);
+  const float v = d ? static_cast<float>(*d) : 0.0f;
+  if (!d || !std::isfinite(v)) throw Failure(what + ": '" + s + "' is not a finite number");
   return v;
 }
 
@@ -130,22 +126,6 @@ Light ParseLight(const std::string& spec) {
   return l;
 }
 
-std::string ShadingName(Shading s) {
-  switch (s) {
-    case Shading::Flat:
-      return "flat";
-    case Shading::Gouraud:
-      return "gouraud";
-    case Shading::Phong:
-      return "phong";
-    case Shading::Depth:
-      return "depth";
-    case Shading::Normals:
-      return "normals";
-  }
-  return "?";
-}
-
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -156,7 +136,8 @@ int Run(const Options& o) {
   const int width = o.size[0], height = o.size[1];
   const std::vector<Shading>& models = o.shading;
   std::string shadingText;
-  for (const Shading m : models) shadingText += (shadingText.empty() ? "" : ",") + ShadingName(m);
+  for (const Shading m : models)
+    shadingText += (shadingText.empty() ? "" : ",") + kShadingNames[size_t(m)];
   if (int64_t(width) * int64_t(models.size()) > 16384)
     throw Failure("--shading: the side-by-side image would be wider than 16384 pixels");
 
@@ -279,7 +260,7 @@ Action SetupRender(CLI::App& app) {
                  "flat, gouraud, phong, depth or normals; a comma-separated list draws them side "
                  "by side")
       ->delimiter(',')
-      ->transform(Choice({"flat", "gouraud", "phong", "depth", "normals"}))  // Shading's order
+      ->transform(Choice(kShadingNames))
       ->default_str("gouraud");
   AddTripleOption(app, "--eye", o->eye, "Camera position X,Y,Z (world frame after import)");
   AddTripleOption(app, "--at", o->at, "Camera target X,Y,Z");
