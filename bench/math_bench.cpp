@@ -29,7 +29,7 @@ struct Data {
   std::vector<point3> points, outPoints;
   std::vector<glm::vec3> gpoints, goutPoints;
   matrix4 world;
-  matrix4 normalMatrix;
+  gimbal::normalMatrix normalMatrix;
 };
 
 Data& GetData() {
@@ -103,7 +103,7 @@ bool Validate() {
   TransformPoints(std::span(d.points.data(), n), std::span(out), d.world);
   TransformNormals(std::span(d.points.data(), n), std::span(nout), d.normalMatrix);
   const glm::mat4 gw = ToGlm(d.world);
-  const glm::mat3 gn = glm::mat3(ToGlm(d.normalMatrix));
+  const glm::mat3 gn = glm::mat3(ToGlm(d.normalMatrix.Matrix()));
   for (size_t i = 0; i < n; ++i) {
     const glm::vec3 p = glm::vec3(gw * glm::vec4(d.gpoints[i], 1.0f));
     const glm::vec3 q = glm::normalize(gn * d.gpoints[i]);
@@ -231,7 +231,7 @@ void TransformNormals_gimbal(benchmark::State& state) {
 
 void TransformNormals_glm(benchmark::State& state) {
   Data& d = GetData();
-  const glm::mat3 m = glm::mat3(ToGlm(d.normalMatrix));
+  const glm::mat3 m = glm::mat3(ToGlm(d.normalMatrix.Matrix()));
   for (auto _ : state) {
     const size_t n = d.gpoints.size();
     for (size_t i = 0; i < n; ++i) d.goutPoints[i] = glm::normalize(m * d.gpoints[i]);

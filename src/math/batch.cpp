@@ -24,7 +24,7 @@ void ScalarPointsH(const point3* in, point4* out, size_t n, const matrix4& m) {
 }
 
 void ScalarNormals(const point3* in, point3* out, size_t n, const matrix4& m) {
-  for (size_t i = 0; i < n; ++i) out[i] = TransformNormal(in[i], m);
+  for (size_t i = 0; i < n; ++i) out[i] = TransformNormal(in[i], normalMatrix::AsIs(m));
 }
 
 }  // namespace
@@ -63,7 +63,9 @@ template <bool kNormalize>
 void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
   size_t i = 0;
-  auto scalar = [&](size_t k) { out[k] = kNormalize ? TransformNormal(in[k], mat) : in[k] * mat; };
+  auto scalar = [&](size_t k) {
+    out[k] = kNormalize ? TransformNormal(in[k], normalMatrix::AsIs(mat)) : in[k] * mat;
+  };
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 16 != 0; ++i) scalar(i);
 
@@ -185,9 +187,9 @@ void TransformPoints(SimdLevel level, std::span<const point3> in, std::span<poin
 }
 
 void TransformNormals(SimdLevel level, std::span<const point3> in, std::span<point3> out,
-                      const matrix4& normalMatrix) {
+                      const normalMatrix& nm) {
   GIMBAL_CHECK(in.size() == out.size());
-  Kernels(level).normals(in.data(), out.data(), in.size(), normalMatrix);
+  Kernels(level).normals(in.data(), out.data(), in.size(), nm.Matrix());
 }
 
 void TransformPoints(std::span<const point3> in, std::span<point3> out, const matrix4& m) {
@@ -198,9 +200,8 @@ void TransformPoints(std::span<const point3> in, std::span<point4> out, const ma
   TransformPoints(ActiveSimdLevel(), in, out, m);
 }
 
-void TransformNormals(std::span<const point3> in, std::span<point3> out,
-                      const matrix4& normalMatrix) {
-  TransformNormals(ActiveSimdLevel(), in, out, normalMatrix);
+void TransformNormals(std::span<const point3> in, std::span<point3> out, const normalMatrix& nm) {
+  TransformNormals(ActiveSimdLevel(), in, out, nm);
 }
 
 }  // namespace gimbal

@@ -57,7 +57,7 @@ GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const 
   size_t i = 0;
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 64 != 0; ++i)
-      out[i] = TransformNormal(in[i], mat);
+      out[i] = TransformNormal(in[i], normalMatrix::AsIs(mat));
 
   __m512i g1[3], g2[3], s1[3], s2[3];
   for (int k = 0; k < 3; ++k) {
@@ -91,7 +91,7 @@ GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const 
     const __mmask16 inRange =
         _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) & _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
     if (inRange != 0xFFFF) {
-      for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], mat);
+      for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], normalMatrix::AsIs(mat));
       continue;
     }
     // rsqrt14 plus one Newton step (~28 bits).
@@ -112,7 +112,7 @@ GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const 
     }
   }
   if (stream) _mm_sfence();
-  for (; i < n; ++i) out[i] = TransformNormal(in[i], mat);
+  for (; i < n; ++i) out[i] = TransformNormal(in[i], normalMatrix::AsIs(mat));
 }
 
 }  // namespace

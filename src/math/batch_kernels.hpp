@@ -12,6 +12,7 @@ namespace gimbal::detail {
 struct BatchKernels {
   void (*points)(const point3* in, point3* out, size_t n, const matrix4& m);
   void (*pointsH)(const point3* in, point4* out, size_t n, const matrix4& m);
+  // m: the normal matrix's Matrix().
   void (*normals)(const point3* in, point3* out, size_t n, const matrix4& m);
 };
 

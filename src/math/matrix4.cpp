@@ -240,7 +240,7 @@ std::optional<matrix4> matrix4::InverseGeneral(const matrix4& m, float tolerance
   return gInverse.load(std::memory_order_relaxed)(m, tolerance);
 }
 
-matrix4 matrix4::NormalMatrix(const matrix4& m) {
+normalMatrix normalMatrix::Of(const matrix4& m) {
   const point3 r0 = m.GetN(), r1 = m.GetO(), r2 = m.GetA();
   // Rows of the cofactor matrix; cofactor = det * inverse transpose.
   point3 c0 = r1 ^ r2, c1 = r2 ^ r0, c2 = r0 ^ r1;
@@ -260,7 +260,7 @@ matrix4 matrix4::NormalMatrix(const matrix4& m) {
   c0 *= s;
   c1 *= s;
   c2 *= s;
-  return {c0.x, c0.y, c0.z, 0, c1.x, c1.y, c1.z, 0, c2.x, c2.y, c2.z, 0, 0, 0, 0, 1};
+  return normalMatrix({c0.x, c0.y, c0.z, 0, c1.x, c1.y, c1.z, 0, c2.x, c2.y, c2.z, 0, 0, 0, 0, 1});
 }
 
 bool operator==(const matrix4& a, const matrix4& b) {

@@ -136,7 +136,7 @@ PlaneSide plane3::Split(std::span<const point3> polygon, std::vector<point3>& fr
 
 plane3 Transform(const plane3& p, const matrix4& m) {
   const point3 onPlane = p.n * -p.d;
-  return plane3::FromPointNormal(onPlane * m, TransformVector(p.n, matrix4::NormalMatrix(m)));
+  return plane3::FromPointNormal(onPlane * m, TransformVector(p.n, normalMatrix::Of(m).Matrix()));
 }
 
 point3 PolygonNormal(std::span<const point3> polygon) {

@@ -187,7 +187,8 @@ struct Renderer::Impl {
 
   struct InstanceWork {
     const Mesh* mesh = nullptr;
-    matrix4 toClip, toView, normalMatrix;
+    matrix4 toClip, toView;
+    gimbal::normalMatrix normalMatrix;
     uint32_t vertexBase = 0;
     int32_t soleMaterial = kNoMaterial;  // the one material of all its triangles, or kMixed
   };

@@ -129,7 +129,7 @@ template <typename T>
 void Apply(SimdLevel level, Op op, std::span<const point3> in, std::span<point3> out,
            const matrix4& m) {
   if (op == Op::Normals)
-    TransformNormals(level, in, out, m);
+    TransformNormals(level, in, out, normalMatrix::AsIs(m));
   else
     TransformPoints(level, in, out, m);
 }
@@ -144,7 +144,7 @@ std::vector<T> PerElement(Op op, std::span<const point3> in, const matrix4& m) {
   out.reserve(in.size());
   for (const point3& p : in) {
     if constexpr (std::is_same_v<T, point3>) {
-      out.push_back(op == Op::Normals ? TransformNormal(p, m)
+      out.push_back(op == Op::Normals ? TransformNormal(p, normalMatrix::AsIs(m))
                                       : Reference(p, m, static_cast<T*>(nullptr)));
     } else {
       out.push_back(Reference(p, m, static_cast<T*>(nullptr)));
@@ -197,7 +197,7 @@ class Batch : public ::testing::TestWithParam<SimdLevel> {
 TEST_P(Batch, EveryTailLengthAndOutputAlignment) {
   Rng rng(1);
   const matrix4 m = RandomMatrix(rng);
-  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
+  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng)).Matrix();
   for (size_t n = 0; n <= 40; ++n) {
     // The input is misaligned too (by 0..2 floats).
     Buffer<point3> in(n, 4 * (n % 3));
@@ -218,7 +218,7 @@ TEST_P(Batch, EveryTailLengthAndOutputAlignment) {
 TEST_P(Batch, InPlace) {
   Rng rng(2);
   const matrix4 m = RandomMatrix(rng);
-  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
+  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng)).Matrix();
   for (size_t n = 0; n <= 40; ++n) {
     SCOPED_TRACE(::testing::Message() << "n " << n);
     const std::vector<point3> in = RandomPoints(rng, n, 50.0f);
@@ -237,7 +237,7 @@ TEST_P(Batch, InPlace) {
 TEST_P(Batch, StreamingStoreSizes) {
   Rng rng(3);
   const matrix4 m = RandomMatrix(rng);
-  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
+  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng)).Matrix();
   // Just above the threshold, with a tail after the vector blocks.
   const size_t n3 = kStreamingStoreBytes / sizeof(point3) + 5;
   const size_t n4 = kStreamingStoreBytes / sizeof(point4) + 3;
@@ -261,11 +261,11 @@ TEST_P(Batch, StreamingStoreSizes) {
 
 TEST_P(Batch, ZeroLengthNormalsStayZero) {
   Rng rng(4);
-  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
+  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng)).Matrix();
   std::vector<point3> in = RandomPoints(rng, 37, 1.0f);
   for (size_t i : {0u, 3u, 4u, 5u, 8u, 15u, 16u, 17u, 31u, 32u, 36u}) in[i] = point3::Zero;
   std::vector<point3> out(in.size());
-  TransformNormals(level(), in, std::span<point3>(out), nm);
+  TransformNormals(level(), in, std::span<point3>(out), normalMatrix::AsIs(nm));
   for (size_t i = 0; i < in.size(); ++i) {
     if (in[i] == point3::Zero) {
       EXPECT_EQ(out[i], point3::Zero) << "element " << i;
@@ -282,7 +282,7 @@ TEST_P(Batch, ZeroLengthNormalsStayZero) {
   for (size_t i = 0; i < planar.size(); ++i)
     planar[i] = i % 3 ? point3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), 0) : rng.UnitVector();
   std::vector<point3> out2(planar.size());
-  TransformNormals(level(), planar, std::span<point3>(out2), flat);
+  TransformNormals(level(), planar, std::span<point3>(out2), normalMatrix::AsIs(flat));
   for (size_t i = 0; i < planar.size(); ++i) {
     ASSERT_TRUE(IsFinite(out2[i])) << "element " << i;
     if (i % 3) {
@@ -297,12 +297,12 @@ TEST_P(Batch, TinyAndHugeNormalsAgreeWithScalar) {
   // Squared lengths in the subnormal range (1e-40) or beyond FLT_MAX (1e40): the scalar
   // reference stays finite there, so every path must too.
   Rng rng(7);
-  const matrix4 nm = matrix4::NormalMatrix(rng.Rigid());
+  const matrix4 nm = matrix4::NormalMatrix(rng.Rigid()).Matrix();
   for (float scale : {1e-18f, 1e-20f, 1e-21f, 1e-25f, 1e18f, 1e20f}) {
     std::vector<point3> in(19);
     for (point3& p : in) p = rng.UnitVector() * scale;
     std::vector<point3> out(in.size());
-    TransformNormals(level(), in, std::span<point3>(out), nm);
+    TransformNormals(level(), in, std::span<point3>(out), normalMatrix::AsIs(nm));
     const std::vector<point3> ref = PerElement<point3>(Op::Normals, in, nm);
     // Loose: subnormal squared lengths carry only a few significant bits. One report per scale.
     for (size_t i = 0; i < in.size(); ++i) {
@@ -321,7 +321,7 @@ TEST_P(Batch, TinyAndHugeNormalsAgreeWithScalar) {
 TEST_P(Batch, NaNInputsStayNaNInTheSamePlaces) {
   Rng rng(5);
   const matrix4 m = RandomMatrix(rng);
-  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng));
+  const matrix4 nm = matrix4::NormalMatrix(RandomWorld(rng)).Matrix();
   for (size_t n : {1u, 7u, 8u, 13u, 37u}) {
     std::vector<point3> in = RandomPoints(rng, n, 10.0f);
     // NaN in one component of some elements, in the vector blocks and in the tail.
@@ -364,8 +364,8 @@ TEST(BatchDispatch, DefaultOverloadsUseTheActiveLevel) {
   TransformPoints(in, std::span<point4>(c), m);
   TransformPoints(ActiveSimdLevel(), in, std::span<point4>(d), m);
   EXPECT_EQ(std::memcmp(c.data(), d.data(), c.size() * sizeof(point4)), 0);
-  TransformNormals(in, std::span<point3>(a), m);
-  TransformNormals(ActiveSimdLevel(), in, std::span<point3>(b), m);
+  TransformNormals(in, std::span<point3>(a), normalMatrix::AsIs(m));
+  TransformNormals(ActiveSimdLevel(), in, std::span<point3>(b), normalMatrix::AsIs(m));
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(point3)), 0);
 }
 

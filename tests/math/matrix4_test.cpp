@@ -6,12 +6,15 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtx/euler_angles.hpp>
 
+#include "gimbal/math/batch.hpp"
 #include "math/test_util.hpp"
 
 namespace gimbal {
@@ -594,13 +597,14 @@ TEST(Matrix4Props, NormalMatrixKeepsNormalsPerpendicular) {
   int naiveBroken = 0;
   for (int i = 0; i < 1000; ++i) {
     const matrix4 m = RandomAffine(rng);
-    const matrix4 nm = matrix4::NormalMatrix(m);
+    const normalMatrix normals = matrix4::NormalMatrix(m);
+    const matrix4& nm = normals.Matrix();
     const point3 n = rng.UnitVector();
     point3 t = (n ^ rng.UnitVector());
     if (t.Mag() < 0.1f) continue;
     t.Normalize();
     const point3 tt = TransformVector(t, m).Normalized();
-    const point3 nn = TransformNormal(n, nm);
+    const point3 nn = TransformNormal(n, normals);
     EXPECT_NEAR(nn.Mag(), 1.0f, 1e-5f);
     EXPECT_NEAR(nn * tt, 0.0f, 2e-5f) << i;
     // Transforming the normal by m itself generally breaks perpendicularity.
@@ -622,8 +626,30 @@ TEST(Matrix4Props, NormalMatrixKeepsNormalsPerpendicular) {
     const matrix4 r = rng.Rigid();
     matrix4 rot = r;
     rot.SetLoc(point3::Zero);
-    EXPECT_LT(MaxAbsDiff(matrix4::NormalMatrix(r), rot), 2e-6f);
+    EXPECT_LT(MaxAbsDiff(matrix4::NormalMatrix(r).Matrix(), rot), 2e-6f);
   }
+}
+
+template <class M>
+concept TransformsNormals = requires(point3 n, std::span<const point3> in, std::span<point3> out,
+                                     M m) {
+  TransformNormal(n, m);
+  TransformNormals(in, out, m);
+};
+
+// Normals go through a normalMatrix only: a world matrix cannot stand in for one by mistake,
+// and taking a matrix as one as it is says so.
+TEST(Matrix4Props, NormalsTakeANormalMatrixNotATransform) {
+  static_assert(TransformsNormals<normalMatrix>);
+  static_assert(!TransformsNormals<matrix4>);
+  static_assert(!std::is_convertible_v<matrix4, normalMatrix>);
+  static_assert(!std::is_constructible_v<normalMatrix, matrix4>);
+  // AsIs keeps the 3x3 part and clears the rest; Of inverts and transposes it.
+  const matrix4 m = matrix4::Scale(point3(2, 4, 8)) * matrix4::Translation(point3(1, 2, 3));
+  const matrix4 a = normalMatrix::AsIs(m).Matrix();
+  EXPECT_EQ(a, matrix4::Scale(point3(2, 4, 8)));
+  EXPECT_EQ(normalMatrix::Of(m).Matrix(), matrix4::Scale(point3(0.5f, 0.25f, 0.125f)));
+  EXPECT_EQ(normalMatrix().Matrix(), matrix4::Identity);
 }
 
 TEST(Matrix4Props, MemberBuildersMatchFactories) {
@@ -903,18 +929,18 @@ TEST(Matrix4Degenerate, NormalMatrixOfFlatteningScale) {
     // Flatten z: the surface becomes the plane spanned by r's n and o; its normal is r's a.
     const matrix4 m =
         matrix4::Scale(point3(rng.Uniform(0.5f, 2.0f), rng.Uniform(0.5f, 2.0f), 0.0f)) * r;
-    const matrix4 nm = matrix4::NormalMatrix(m);
-    EXPECT_TRUE(IsFinite(nm)) << nm;
+    const normalMatrix nm = matrix4::NormalMatrix(m);
+    EXPECT_TRUE(IsFinite(nm.Matrix())) << nm.Matrix();
     const point3 n = TransformNormal(point3::UnitZ, nm);
     EXPECT_TRUE(IsFinite(n));
-    EXPECT_NEAR(std::fabs(n * r.GetA()), 1.0f, 1e-5f) << nm;
+    EXPECT_NEAR(std::fabs(n * r.GetA()), 1.0f, 1e-5f) << nm.Matrix();
     // The limit of the non-singular case Scale(., ., eps): same direction.
     const matrix4 thin = matrix4::Scale(point3(m.GetN().Mag(), m.GetO().Mag(), 1e-3f)) * r;
     EXPECT_GT(n * TransformNormal(point3::UnitZ, matrix4::NormalMatrix(thin)), 0.999f);
   }
   for (const point3& s : {point3(0, 0, 0), point3(1, 0, 0), point3(0, 3, 0), point3(1, 1, 0)}) {
-    const matrix4 nm = matrix4::NormalMatrix(matrix4::Scale(s));
-    EXPECT_TRUE(IsFinite(nm)) << nm;
+    const normalMatrix nm = matrix4::NormalMatrix(matrix4::Scale(s));
+    EXPECT_TRUE(IsFinite(nm.Matrix())) << nm.Matrix();
     EXPECT_TRUE(IsFinite(TransformNormal(point3(0.3f, 0.4f, 0.5f), nm)));
   }
 }

@@ -26,10 +26,8 @@ inline constexpr size_t kStreamingStoreBytes = size_t{8} << 20;
 void TransformPoints(std::span<const point3> in, std::span<point3> out, const matrix4& m);
 // out[i] = (in[i], 1) * m: homogeneous results, e.g. clip space for world * view * projection.
 void TransformPoints(std::span<const point3> in, std::span<point4> out, const matrix4& m);
-// out[i] = normalize(in[i] * normalMatrix) using the 3x3 part only; pass
-// matrix4::NormalMatrix(world). Zero-length results stay zero.
-void TransformNormals(std::span<const point3> in, std::span<point3> out,
-                      const matrix4& normalMatrix);
+// out[i] = TransformNormal(in[i], nm). Zero-length results stay zero.
+void TransformNormals(std::span<const point3> in, std::span<point3> out, const normalMatrix& nm);
 
 // The same operations on an explicit path, for tests and benchmarks. `level` must be
 // supported by this CPU (IsSupported).
@@ -38,6 +36,6 @@ void TransformPoints(SimdLevel level, std::span<const point3> in, std::span<poin
 void TransformPoints(SimdLevel level, std::span<const point3> in, std::span<point4> out,
                      const matrix4& m);
 void TransformNormals(SimdLevel level, std::span<const point3> in, std::span<point3> out,
-                      const matrix4& normalMatrix);
+                      const normalMatrix& nm);
 
 }  // namespace gimbal

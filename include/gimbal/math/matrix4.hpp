@@ -27,6 +27,8 @@
 
 namespace gimbal {
 
+class normalMatrix;
+
 struct alignas(16) matrix4 {
   float _11, _12, _13, _14;
   float _21, _22, _23, _24;
@@ -167,16 +169,37 @@ struct alignas(16) matrix4 {
   // returned matrix is always finite.
   static std::optional<matrix4> InverseGeneral(const matrix4& m,
                                                float tolerance = kSingularTolerance);
-  // Normal matrix: the inverse transpose of the 3x3 part (translation cleared). When the 3x3
-  // part is singular it returns the cofactor matrix, scaled to unit magnitude, which still
-  // gives the limiting normal directions once normals are renormalized. For rigid matrices
-  // it equals the 3x3 part.
-  static matrix4 NormalMatrix(const matrix4& m);
+  // The normal matrix of the transform m (normalMatrix::Of).
+  static normalMatrix NormalMatrix(const matrix4& m);
 
   matrix4& operator*=(const matrix4& b);
 };
 
 inline constexpr matrix4 matrix4::Identity{};
+
+// What takes normals through a transform: the inverse transpose of its 3x3 part, translation
+// cleared. A type of its own, so that a world matrix cannot be passed by mistake where normals
+// need this one (TransformNormal, TransformNormals).
+class normalMatrix {
+ public:
+  constexpr normalMatrix() = default;  // the identity's
+  // The normal matrix of the transform m. When m's 3x3 part is singular, the cofactor matrix
+  // scaled to unit magnitude, which still gives the limiting normal directions once normals
+  // are renormalized. For a rigid m, its 3x3 part.
+  static normalMatrix Of(const matrix4& m);
+  // m's 3x3 part taken as the normal matrix as it is: for a matrix already inverted and
+  // transposed, or a rotation, which is its own.
+  static constexpr normalMatrix AsIs(const matrix4& m) { return normalMatrix(m); }
+  // As a matrix4 (no translation, last column (0, 0, 0, 1)).
+  constexpr const matrix4& Matrix() const { return m_; }
+
+ private:
+  explicit constexpr normalMatrix(const matrix4& m)
+      : m_(m._11, m._12, m._13, 0, m._21, m._22, m._23, 0, m._31, m._32, m._33, 0, 0, 0, 0, 1) {}
+  matrix4 m_;
+};
+
+inline normalMatrix matrix4::NormalMatrix(const matrix4& m) { return normalMatrix::Of(m); }
 
 namespace detail {
 
@@ -299,9 +322,9 @@ inline point3 TransformVector(const point3& v, const matrix4& m) {
   return {v.x * m._11 + v.y * m._21 + v.z * m._31, v.x * m._12 + v.y * m._22 + v.z * m._32,
           v.x * m._13 + v.y * m._23 + v.z * m._33};
 }
-// Normals: pass matrix4::NormalMatrix(world); the result is renormalized (zero stays zero).
-inline point3 TransformNormal(const point3& n, const matrix4& normalMatrix) {
-  return TransformVector(n, normalMatrix).Normalized();
+// A normal through the transform whose normal matrix is nm, renormalized (zero stays zero).
+inline point3 TransformNormal(const point3& n, const normalMatrix& nm) {
+  return TransformVector(n, nm.Matrix()).Normalized();
 }
 // w = 1 with the divide by the resulting w (D3DXVec3TransformCoord).
 inline point3 TransformCoord(const point3& p, const matrix4& m) {
