@@ -9,6 +9,7 @@
 #include <limits>
 #include <list>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "math/test_util.hpp"
@@ -153,6 +154,19 @@ TEST(BSphere3, SeedConstructorUsesTheFarthestPoint) {
       r2 = std::max(r2, Dot(ToV(p) - ToV(centre), ToV(p) - ToV(centre)));
     EXPECT_NEAR(sp.radius, std::sqrt(r2), 1e-6 * std::sqrt(r2));
   }
+}
+
+// Centre and radius in either order make the same sphere; the iterator form takes iterators only.
+TEST(BSphere3, RadiusAndCentreInEitherOrder) {
+  const point3 c(1, -2, 3);
+  constexpr bSphere3 a(2.5f, point3(1, -2, 3)), b(point3(1, -2, 3), 2.5f);
+  static_assert(a.radius == 2.5f && b.radius == 2.5f && a.loc.y == -2.0f && b.loc.y == -2.0f);
+  EXPECT_EQ(bSphere3(c, 0.5f).loc, c);
+  EXPECT_EQ(bSphere3(c, 0.5f).radius, 0.5f);
+  EXPECT_EQ(bSphere3(0.5f, c).loc, c);
+  EXPECT_EQ(bSphere3(0.5f, c).radius, 0.5f);
+  static_assert(!std::is_constructible_v<bSphere3, point3, int, int>);
+  static_assert(std::is_constructible_v<bSphere3, point3, const point3*, const point3*>);
 }
 
 // --- Tight ----------------------------------------------------------------------------------

@@ -17,9 +17,13 @@ struct bSphere3 {
   point3 loc;
 
   constexpr bSphere3() = default;
+  // Radius and centre in either order: the seed's (radius, centre), and (centre, radius) as every
+  // other construction here takes the centre first. A float and a point cannot be mistaken for
+  // each other, so both orders mean what they say.
   constexpr bSphere3(float r, const point3& center) : radius(r), loc(center) {}
+  constexpr bSphere3(const point3& center, float r) : radius(r), loc(center) {}
   // The seed's construction: centred at `center`, radius = distance to the farthest point.
-  template <typename It>
+  template <std::input_iterator It>
   bSphere3(const point3& center, It begin, It end) : loc(center) {
     float r2 = 0.0f;
     for (It it = begin; it != end; ++it) {
