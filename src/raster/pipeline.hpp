@@ -331,7 +331,7 @@ struct Renderer::Impl {
   // has; this file is built for the baseline ISA): the frame's background, and depth 1.
   alignas(64) std::array<uint32_t, kTileSize * kTileSize> clearColor;
   alignas(64) std::array<float, kTileSize * kTileSize> clearDepth;
-  std::vector<uint16_t>* coverage = nullptr;  // Coverage(): count instead of depth-testing
+  std::vector<uint16_t>* coverage = nullptr;  // CountCoverage: count instead of depth-testing
   LightRig rig;
   detail::ShadeEnv env;
   int tilesX = 0, tilesY = 0;

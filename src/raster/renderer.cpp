@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "coverage.hpp"
 #include "gimbal/core/check.hpp"
 #include "pipeline.hpp"
 
@@ -30,7 +31,6 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   if (depth != nullptr &&
       (depth->width != o.width || depth->height != o.height || depth->channels != 1))
     *depth = ImageF(o.width, o.height, 1, 1.0f);
-  im.coverage = nullptr;
   im.streaming = im.chooser.Next();
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -62,17 +62,19 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   }
 }
 
-std::vector<uint16_t> Renderer::Coverage(const Scene& scene, const View& view) {
-  Impl& im = *impl_;
-  std::vector<uint16_t> counts(size_t(options_.width) * size_t(options_.height), 0);
-  im.Prepare(scene, view, scene.lights, scene.ambient, options_);
-  im.VertexStage(options_);
-  im.SetupStage(options_, std::min(options_.simd.value_or(ActiveSimdLevel()), DetectSimdLevel()));
+std::vector<uint16_t> detail::CountCoverage(const RenderOptions& options, const Scene& scene,
+                                            const View& view) {
+  GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
+               options.height <= kMaxSide);
+  Renderer::Impl im(options.threads > 0 ? options.threads : AvailableCores());
+  std::vector<uint16_t> counts(size_t(options.width) * size_t(options.height), 0);
+  im.Prepare(scene, view, scene.lights, scene.ambient, options);
+  im.VertexStage(options);
+  im.SetupStage(options, std::min(options.simd.value_or(ActiveSimdLevel()), DetectSimdLevel()));
   im.coverage = &counts;
   im.pool.Run(im.tilesX * im.tilesY, [&](int tile, int worker) {
-    im.RasterTile(tile, worker, options_, SimdLevel::Scalar);
+    im.RasterTile(tile, worker, options, SimdLevel::Scalar);
   });
-  im.coverage = nullptr;
   return counts;
 }
 

@@ -14,6 +14,7 @@
 
 #include "gimbal/scene/builtin.hpp"
 #include "gimbal/scene/primitives.hpp"
+#include "raster/coverage.hpp"
 
 namespace gimbal {
 namespace {
@@ -347,8 +348,8 @@ TEST(Renderer, FillRuleCoversEveryPixelOnceAcrossSharedEdges) {
                               matrix4::Translation(point3(jitter(rng), jitter(rng), 5.0f))});
       RenderOptions o = Options(Shading::Gouraud);
       o.cull = CullMode::None;
-      Renderer renderer(o);
-      const std::vector<uint16_t> cover = renderer.Coverage(one, MakeView(FrontCamera(), kW, kH));
+      const std::vector<uint16_t> cover =
+          detail::CountCoverage(o, one, MakeView(FrontCamera(), kW, kH));
       size_t ones = 0;
       for (const uint16_t c : cover) {
         ASSERT_LE(c, 1) << "a pixel drawn twice (round " << round << ", pass " << pass << ")";
@@ -395,7 +396,7 @@ TEST(Renderer, FillRuleOnEdgesThroughPixelCentres) {
       s.instances.push_back({0, matrix4::Identity});
       RenderOptions o = Options(Shading::Gouraud);
       o.cull = CullMode::None;
-      const auto cover = Renderer(o).Coverage(s, MakeView(FrontCamera(), kW, kH));
+      const auto cover = detail::CountCoverage(o, s, MakeView(FrontCamera(), kW, kH));
       // And drawn (the tile stage's own raster paths): white where covered.
       Material white;
       white.emissive = color4(1, 1, 1, 1);
@@ -432,8 +433,8 @@ TEST(Renderer, ClosedMeshCoversItsSilhouetteOnceFrontAndTwiceWithoutCulling) {
     RenderOptions both = front;
     both.cull = CullMode::None;
     const View v = MakeView(FrontCamera(), kW, kH);
-    const auto a = Renderer(front).Coverage(one, v);
-    const auto b = Renderer(both).Coverage(one, v);
+    const auto a = detail::CountCoverage(front, one, v);
+    const auto b = detail::CountCoverage(both, one, v);
     size_t covered = 0;
     for (size_t i = 0; i < a.size(); ++i) {
       if (mesh != 1) {  // convex: one front face and one back face per pixel
@@ -541,7 +542,7 @@ TEST(Renderer, CullModesFollowScreenWinding) {
     if (reversed) std::swap(t.meshes[0].indices[1], t.meshes[0].indices[2]);
     RenderOptions o = Options(Shading::Gouraud);
     o.cull = mode;
-    const auto cover = Renderer(o).Coverage(t, v);
+    const auto cover = detail::CountCoverage(o, t, v);
     return cover[size_t(kH / 2) * kW + kW / 2] == 1;
   };
   EXPECT_TRUE(drawn(CullMode::CCW, false));

@@ -93,10 +93,6 @@ class Renderer {
   void Render(const Scene& scene, const View& view, Image& out, ImageF* depth = nullptr,
               RenderStats* stats = nullptr);
 
-  // For tests of the fill rule: how many times each pixel is covered by the triangles that
-  // survive clipping and culling, with no depth test (row-major, top row first).
-  std::vector<uint16_t> Coverage(const Scene& scene, const View& view);
-
   struct Impl;
 
  private:
