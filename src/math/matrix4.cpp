@@ -61,9 +61,8 @@ matrix4 matrix4::YawPitchRollZXY(float yaw, float pitch, float roll) {
 }
 // clang-format on
 
-namespace detail {
-
-LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up) {
+matrix4::LookAtAxes matrix4::LookAtAxesSlow(const point3& loc, const point3& lookAt,
+                                            const point3& up) {
   // Normalized() rescales lengths outside float's range; a zero direction stays zero.
   point3 a = (lookAt - loc).Normalized();
   if (!(a.MagSquared() > 0.5f)) a = point3::UnitZ;  // loc == lookAt (or NaN)
@@ -80,8 +79,6 @@ LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3&
   n.Normalize();
   return {n, a ^ n, a};
 }
-
-}  // namespace detail
 
 // Matrices read as 4x4 tables here.
 // clang-format off

@@ -173,6 +173,19 @@ struct alignas(16) matrix4 {
   static normalMatrix NormalMatrix(const matrix4& m);
 
   matrix4& operator*=(const matrix4& b);
+
+ private:
+  // The orthonormal axes of a view from loc to lookAt: rows n, o, a of the object look-at.
+  struct LookAtAxes {
+    point3 n, o, a;
+  };
+  // Forced inline: a call returning the nine floats through memory costs more than the math.
+  __attribute__((always_inline)) static LookAtAxes LookAtAxesOf(const point3& loc,
+                                                                const point3& lookAt,
+                                                                const point3& up);
+  // The degenerate cases (zero view direction, up zero or parallel to it, lengths outside
+  // float's normal range), out of line.
+  static LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up);
 };
 
 inline constexpr matrix4 matrix4::Identity{};
@@ -201,20 +214,8 @@ class normalMatrix {
 
 inline normalMatrix matrix4::NormalMatrix(const matrix4& m) { return normalMatrix::Of(m); }
 
-namespace detail {
-
-// The orthonormal axes of a view from loc to lookAt (rows n, o, a of the object look-at).
-struct LookAtAxes {
-  point3 n, o, a;
-};
-// The degenerate cases (zero view direction, up zero or parallel to it, lengths outside
-// float's normal range), out of line.
-LookAtAxes LookAtAxesSlow(const point3& loc, const point3& lookAt, const point3& up);
-
-// Forced inline: a call returning the nine floats through memory costs more than the math.
-inline __attribute__((always_inline)) LookAtAxes LookAtAxesOf(const point3& loc,
-                                                              const point3& lookAt,
-                                                              const point3& up) {
+inline matrix4::LookAtAxes matrix4::LookAtAxesOf(const point3& loc, const point3& lookAt,
+                                                 const point3& up) {
   constexpr float kMin = std::numeric_limits<float>::min(),
                   kMax = std::numeric_limits<float>::max();
   point3 a = lookAt - loc;
@@ -231,18 +232,16 @@ inline __attribute__((always_inline)) LookAtAxes LookAtAxesOf(const point3& loc,
   return {n, a ^ n, a};
 }
 
-}  // namespace detail
-
 // Matrices read as 4x4 tables here.
 // clang-format off
 inline matrix4 matrix4::ObjectLookAt(const point3& loc, const point3& lookAt, const point3& up) {
-  const detail::LookAtAxes f = detail::LookAtAxesOf(loc, lookAt, up);
+  const LookAtAxes f = LookAtAxesOf(loc, lookAt, up);
   return {f.n.x, f.n.y, f.n.z, 0, f.o.x, f.o.y, f.o.z, 0,
           f.a.x, f.a.y, f.a.z, 0, loc.x, loc.y, loc.z, 1};
 }
 
 inline matrix4 matrix4::CameraLookAt(const point3& loc, const point3& lookAt, const point3& up) {
-  const detail::LookAtAxes f = detail::LookAtAxesOf(loc, lookAt, up);
+  const LookAtAxes f = LookAtAxesOf(loc, lookAt, up);
   return {f.n.x, f.o.x, f.a.x, 0, f.n.y, f.o.y, f.a.y, 0,
           f.n.z, f.o.z, f.a.z, 0, -(loc * f.n), -(loc * f.o), -(loc * f.a), 1};
 }
