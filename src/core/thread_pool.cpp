@@ -1,5 +1,7 @@
 #include "gimbal/core/thread_pool.hpp"
 
+#include "spread.hpp"
+
 #include <emmintrin.h>
 #include <sched.h>
 
@@ -58,6 +60,26 @@ const CurrentTask* Enclosing(const ThreadPool* pool) {
 
 }  // namespace
 
+cpu_set_t detail::FreeCpus(const cpu_set_t& allowed, int mine, std::span<const int> others) {
+  cpu_set_t free;
+  CPU_ZERO(&free);
+  bool shared = false;
+  for (const int c : others) shared |= c == mine;
+  if (!shared || mine < 0) return free;
+  free = allowed;
+  if (mine < CPU_SETSIZE) CPU_CLR(mine, &free);
+  for (const int c : others)
+    if (c >= 0 && c < CPU_SETSIZE) CPU_CLR(c, &free);
+  return free;
+}
+
+int detail::MoveWithin(const cpu_set_t& target, const cpu_set_t& allowed) {
+  if (sched_setaffinity(0, sizeof(target), &target) != 0) return -1;
+  const int cpu = sched_getcpu();
+  sched_setaffinity(0, sizeof(allowed), &allowed);
+  return cpu;
+}
+
 int AvailableCores() {
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -65,8 +87,10 @@ int AvailableCores() {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-ThreadPool::ThreadPool(int threads) {
-  if (threads <= 0) threads = AvailableCores();
+ThreadPool::ThreadPool(int threads) : size_(threads > 0 ? threads : AvailableCores()) {
+  threads = size_;
+  cpus_ = std::make_unique<std::atomic<int>[]>(static_cast<size_t>(threads));
+  for (int i = 0; i < threads; ++i) cpus_[size_t(i)].store(-1, std::memory_order_relaxed);
   workers_.reserve(static_cast<size_t>(threads - 1));
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
 }
@@ -133,6 +157,7 @@ void ThreadPool::RunErased(int tasks, Job job, void* fn) {
   if (const CurrentTask* enclosing = Enclosing(this)) return inlineOn(enclosing->worker);
   std::lock_guard run(runMutex_);
   if (workers_.empty() || tasks == 1) return inlineOn(0);
+  cpus_[0].store(sched_getcpu(), std::memory_order_relaxed);
   const uint64_t gen = uint64_t(++generation_) << 32;
   state_.store(gen | kClosed, std::memory_order_seq_cst);
   job_.store(job, std::memory_order_release);
@@ -164,8 +189,36 @@ void ThreadPool::RunErased(int tasks, Job job, void* fn) {
   }
 }
 
+// How often a worker may move (MoveOffSharedCpu): it costs two system calls and a migration.
+constexpr auto kMoveInterval = std::chrono::milliseconds(20);
+thread_local Clock::time_point tNextMove;
+
+void ThreadPool::MoveOffSharedCpu(int worker) {
+  const int mine = sched_getcpu();
+  cpus_[size_t(worker)].store(mine, std::memory_order_relaxed);
+  const auto now = Clock::now();
+  if (mine < 0 || now < tNextMove) return;
+  int others[kMaxKnownCpus];
+  const int n = std::min(Size(), kMaxKnownCpus);
+  bool shared = false;
+  for (int k = 0; k < n; ++k) {
+    others[k] = k == worker ? -1 : cpus_[size_t(k)].load(std::memory_order_relaxed);
+    shared |= others[k] == mine;
+  }
+  if (!shared) return;  // the common case: no system call
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return;
+  cpu_set_t target = detail::FreeCpus(allowed, mine, std::span<const int>(others, size_t(n)));
+  if (CPU_COUNT(&target) == 0) return;
+  tNextMove = now + kMoveInterval;
+  const int moved = detail::MoveWithin(target, allowed);
+  if (moved >= 0) cpus_[size_t(worker)].store(moved, std::memory_order_relaxed);
+}
+
 void ThreadPool::WorkerLoop(int worker) {
   for (;;) {
+    MoveOffSharedCpu(worker);
     Drain(worker);
     // Wait for a stage with a task left to claim.
     auto posted = [&] {

@@ -2,11 +2,16 @@
 // nested and concurrent calls, a pool of one, more threads than cores, the affinity mask.
 #include "gimbal/core/thread_pool.hpp"
 
+#include "core/spread.hpp"
+
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <initializer_list>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -192,6 +197,91 @@ TEST(ThreadPool, DestroysCleanlyWhileWorkersSleepOrPoll) {
     if (i % 2 == 0) ExpectEachTaskOnce(*pool, 10);
     if (i % 5 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     pool.reset();
+  }
+}
+
+cpu_set_t Cpus(std::initializer_list<int> cpus) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (const int c : cpus) CPU_SET(c, &set);
+  return set;
+}
+
+TEST(ThreadPoolSpread, FreeCpusAreTheAllowedOnesNoThreadIsOn) {
+  const cpu_set_t four = Cpus({0, 1, 2, 3});
+  // Sharing CPU 1 with the caller: any allowed CPU but 1.
+  const std::vector<int> caller1 = {1, -1};
+  cpu_set_t got = detail::FreeCpus(four, 1, caller1);
+  cpu_set_t want = Cpus({0, 2, 3});
+  EXPECT_TRUE(CPU_EQUAL(&got, &want));
+  // Three threads on 1, 1 and 3: 0 and 2.
+  const std::vector<int> three = {1, -1, 3};
+  got = detail::FreeCpus(four, 1, three);
+  want = Cpus({0, 2});
+  EXPECT_TRUE(CPU_EQUAL(&got, &want));
+  // Not shared: stay.
+  const std::vector<int> apart = {0, -1};
+  EXPECT_EQ(CPU_COUNT(&(got = detail::FreeCpus(four, 1, apart))), 0);
+  // Every allowed CPU taken: stay.
+  const std::vector<int> full = {0, 1};
+  EXPECT_EQ(CPU_COUNT(&(got = detail::FreeCpus(Cpus({0, 1}), 0, full))), 0);
+  // Only CPUs in the mask: 5 is free but not allowed.
+  const std::vector<int> onTwo = {2};
+  got = detail::FreeCpus(Cpus({2, 5}), 2, onTwo);
+  EXPECT_EQ(CPU_COUNT(&got), 1);
+  EXPECT_TRUE(CPU_ISSET(5, &got));
+  got = detail::FreeCpus(Cpus({2}), 2, onTwo);
+  EXPECT_EQ(CPU_COUNT(&got), 0);
+  // Its own CPU not known: stay.
+  const std::vector<int> unknown = {-1};
+  EXPECT_EQ(CPU_COUNT(&(got = detail::FreeCpus(four, -1, unknown))), 0);
+}
+
+// A move lands on a CPU of the target and leaves the thread's affinity mask as it found it.
+TEST(ThreadPoolSpread, AMoveKeepsTheAffinityMask) {
+  cpu_set_t saved;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(saved), &saved), 0);
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &saved)) cpus.push_back(c);
+  for (const int c : cpus) {
+    const cpu_set_t target = Cpus({c});
+    EXPECT_EQ(detail::MoveWithin(target, saved), c);
+    cpu_set_t after;
+    ASSERT_EQ(sched_getaffinity(0, sizeof(after), &after), 0);
+    EXPECT_TRUE(CPU_EQUAL(&after, &saved)) << "the mask changed moving to CPU " << c;
+  }
+  // A target with no CPU this process may use: no move, the mask unchanged.
+  cpu_set_t none;
+  CPU_ZERO(&none);
+  EXPECT_EQ(detail::MoveWithin(none, saved), -1);
+  cpu_set_t after;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(after), &after), 0);
+  EXPECT_TRUE(CPU_EQUAL(&after, &saved));
+}
+
+// Whatever the kernel and the moves do, stages started with the caller on one CPU still run
+// every task once, and the workers' masks stay as they were.
+TEST(ThreadPoolSpread, WorkersKeepTheirMasksWhileTheCallerIsPinned) {
+  cpu_set_t saved;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(saved), &saved), 0);
+  int first = -1;
+  for (int c = 0; c < CPU_SETSIZE && first < 0; ++c)
+    if (CPU_ISSET(c, &saved)) first = c;
+  ThreadPool pool(3);  // made while the mask is wide: the workers keep it
+  std::vector<std::atomic<long>> tids(3);
+  const cpu_set_t one = Cpus({first});
+  ASSERT_EQ(sched_setaffinity(0, sizeof(one), &one), 0);
+  for (int i = 0; i < 200; ++i) {
+    ExpectEachTaskOnce(pool, 24);
+    pool.Run(8, [&](int, int w) { tids[size_t(w)].store(syscall(SYS_gettid)); });
+  }
+  ASSERT_EQ(sched_setaffinity(0, sizeof(saved), &saved), 0);
+  for (size_t w = 1; w < tids.size(); ++w) {
+    if (tids[w].load() == 0) continue;  // never ran a task
+    cpu_set_t mask;
+    ASSERT_EQ(sched_getaffinity(static_cast<pid_t>(tids[w].load()), sizeof(mask), &mask), 0);
+    EXPECT_TRUE(CPU_EQUAL(&mask, &saved)) << "worker " << w;
   }
 }
 

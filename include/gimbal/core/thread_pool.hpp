@@ -8,12 +8,19 @@
 // most the one task it is running. Idle threads poll for the next stage with sched_yield, which
 // gives their core to any thread ready to run on it, and sleep after 2 ms: they never keep a
 // core from the thread that is doing the work.
+//
+// When another program keeps a core busy, the kernel often leaves two of the pool's threads
+// sharing one CPU while the other program has a CPU to itself, and the second thread then adds
+// nothing. So a worker that starts a stage on the same CPU as another of the pool's threads,
+// while an allowed CPU has none of them, moves there (narrowing its affinity mask for a moment,
+// then restoring it; at most every 20 ms).
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -34,7 +41,7 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   // The threads that run tasks, the caller's included: worker indices are [0, Size()).
-  int Size() const { return static_cast<int>(workers_.size()) + 1; }
+  int Size() const { return size_; }
 
   // Calls fn(task, worker) once for every task in [0, tasks) and returns when all are done.
   // Which worker runs which task varies from call to call: callers write results by task, and
@@ -57,9 +64,13 @@ class ThreadPool {
   // Claims and runs tasks of the current stage until none is left; true if it ran any.
   bool Drain(int worker);
   void Execute(Job job, void* fn, int task, int worker);
+  // Records the CPU worker `worker` (the calling thread, never the caller of Run) is on, and
+  // when another of the pool's threads is on it too, moves to an allowed CPU none of them is on.
+  void MoveOffSharedCpu(int worker);
 
   static constexpr uint32_t kClosed = 0xFFFFFFFFu;  // state_'s low half between stages
 
+  int size_;  // set before the workers start: they read it while the others are made
   std::vector<std::thread> workers_;
   // The stage: generation << 32 | the next task to claim (kClosed while a stage is set up). A
   // claim is a compare-exchange on the whole word, so a thread that read an older stage's
@@ -81,6 +92,11 @@ class ThreadPool {
   std::atomic<int> sleepers_{0};
   std::atomic<bool> callerAsleep_{false};
   std::atomic<bool> stop_{false};
+
+  // The CPU each thread last started a stage on (-1: not known); the first kMaxKnownCpus
+  // threads' are compared.
+  static constexpr int kMaxKnownCpus = 64;
+  std::unique_ptr<std::atomic<int>[]> cpus_;
 };
 
 }  // namespace gimbal
