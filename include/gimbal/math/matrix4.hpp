@@ -150,6 +150,7 @@ struct alignas(16) matrix4 {
   static matrix4 PerspectiveFovLH(float fovY, float aspect, float zn, float zf);
   // The seed's projection: fixes the horizontal field of view; the vertical one follows from
   // the viewport's aspect ratio (xScale = cot(fovX / 2), yScale = xScale * width / height).
+  // Left-handed with depth in [0, 1], as PerspectiveFovLH.
   static matrix4 ProjectionHorizontalFov(float fovX, float width, float height, float zn, float zf);
   // D3DXMatrixOrthoLH: view volume width x height centred on the z axis, depth [zn, zf] -> [0, 1].
   static matrix4 OrthoLH(float width, float height, float zn, float zf);
