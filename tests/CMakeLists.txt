@@ -21,7 +21,7 @@ target_compile_definitions(gimbal_tests PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURC
 # Reference images (tests/raster/golden/) live beside the tests.
 target_compile_definitions(gimbal_tests PRIVATE GIMBAL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gimbal_warnings(gimbal_tests)
-gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(gimbal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 if(GIMBAL_BUILD_APPS)
   add_test(NAME cli.exit_codes

@@ -156,7 +156,10 @@ void ThreadPool::RunErased(int tasks, Job job, void* fn) {
   // the enclosing task's worker.
   if (const CurrentTask* enclosing = Enclosing(this)) return inlineOn(enclosing->worker);
   std::lock_guard run(runMutex_);
-  if (workers_.empty() || tasks == 1) return inlineOn(0);
+  // Inside a task of another pool: inline too, on this thread as worker 0. Were this pool's
+  // workers to take the tasks, one that ran back into the enclosing pool would wait for that
+  // pool's stage, which waits for this one.
+  if (workers_.empty() || tasks == 1 || tCurrent != nullptr) return inlineOn(0);
   cpus_[0].store(sched_getcpu(), std::memory_order_relaxed);
   const uint64_t gen = uint64_t(++generation_) << 32;
   state_.store(gen | kClosed, std::memory_order_seq_cst);

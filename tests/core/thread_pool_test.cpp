@@ -137,8 +137,15 @@ TEST(ThreadPool, NestedRunsCompleteOnTheEnclosingWorker) {
       if (w != worker) wrongWorker.fetch_add(1);
       inner[size_t(outer * kInner + task)].fetch_add(1);
     });
-    // Into another pool, whose task runs back into the first one.
-    other.Run(2, [&](int, int) {
+    // Into another pool, whose tasks run back into the first one: inline on this thread, so
+    // that no thread outside the first pool's stage waits for it. (Taken by the other pool's
+    // worker, a task would wait for the first pool's stage, which waits for it: the spin gives
+    // that worker time to claim one.)
+    other.Run(2, [&](int, int w2) {
+      if (w2 != 0) wrongWorker.fetch_add(1);
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
+      while (std::chrono::steady_clock::now() < until) {
+      }
       pool.Run(3, [&](int, int w) {
         if (w != worker) wrongWorker.fetch_add(1);
       });

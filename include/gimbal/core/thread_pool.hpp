@@ -47,7 +47,8 @@ class ThreadPool {
   // Which worker runs which task varies from call to call: callers write results by task, and
   // use the worker index only for scratch space. If tasks throw, the remaining ones are skipped
   // and the first exception is rethrown here. A Run from inside one of this pool's tasks runs
-  // its tasks inline, on that worker; calls from different outside threads take turns. No
+  // its tasks inline, on that worker; from inside another pool's task, inline on the calling
+  // thread as worker 0, in its turn; calls from different outside threads take turns. No
   // allocation: the callable is passed by reference.
   template <class F>
   void Run(int tasks, F&& fn) {
