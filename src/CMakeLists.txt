@@ -101,7 +101,9 @@ gimbal_module(raster SOURCES
   raster/setup_avx2.cpp
   raster/clip.cpp
   raster/tile_stage.cpp
-  raster/tile_avx2.cpp
+  raster/raster_avx2.cpp
+  raster/shade_avx2.cpp
+  raster/plain_avx2.cpp
   raster/renderer.cpp)
 
 set(_objects)

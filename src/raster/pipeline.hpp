@@ -7,8 +7,10 @@
 //                        (setup.hpp, with eight at a time in setup_avx2.cpp);
 //   clip.cpp          2. the triangles that cross the near or far plane or the guard band;
 //   tile_stage.cpp    3. tiles: the raster pass (scalar reference, raster_sse2.hpp, the AVX2
-//                        pass in tile_avx2.cpp) and the shade pass (shaders.hpp, the scalar
-//                        reference; shade_sse2.hpp; tile_avx2.cpp);
+//                        pass in raster_avx2.cpp, plain triangles drawn whole in
+//                        plain_avx2.cpp) and the shade pass (shaders.hpp, the scalar reference;
+//                        shade_sse2.hpp; shade_avx2.cpp), declared in tile_avx2.hpp; the AVX2
+//                        files share lanes_avx2.hpp, sample_avx2.hpp and shade_avx2.hpp;
 //   renderer.cpp      the public Renderer: the stages in order, the statistics.
 #pragma once
 

@@ -1,7 +1,10 @@
 // The tile stage eight pixels at a time with AVX2, for CPUs that have it (SimdLevel::AVX2 and
 // up; the caller checks). Every kernel repeats the SSE2 kernels' float operations in the same
 // order, so all of them give the scalar reference's bytes; tests compare them. The buffers are
-// a tile's (kTileSize wide, 32-byte aligned rows).
+// a tile's (kTileSize wide, 32-byte aligned rows). The kernels live by stage: the raster pass in
+// raster_avx2.cpp, the shade pass in shade_avx2.cpp, plain triangles in plain_avx2.cpp; what
+// they share in lanes_avx2.hpp (eight-lane basics), sample_avx2.hpp (texture sampling) and
+// shade_avx2.hpp (the shading models' eight-lane forms).
 #pragma once
 
 #include <algorithm>
