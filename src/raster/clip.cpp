@@ -4,9 +4,10 @@
 
 namespace gimbal {
 
+template <class Model>
 void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
-                                 const std::array<ClipVertex, 3>& tri, const LitColor& flat,
-                                 const RenderOptions& options) {
+                                 const std::array<ClipVertex, 3>& tri,
+                                 const typename Model::Face& face, const RenderOptions& options) {
   // Sutherland-Hodgman against near (z >= 0), far (z <= w) and the guard band's four sides.
   std::array<ClipVertex, 12> bufA, bufB;
   ClipVertex* in = bufA.data();
@@ -67,11 +68,17 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
       ++chunk.culled;
       continue;
     }
-    Emit(chunk, material, sv, area,
-         {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
-          (base + uint32_t(k) + 1) | kClippedVertex},
-         flat, options);
+    Emit<Model>(chunk, material, sv, area,
+                {base | kClippedVertex, (base + uint32_t(k)) | kClippedVertex,
+                 (base + uint32_t(k) + 1) | kClippedVertex},
+                face, options);
   }
 }
+
+#define GIMBAL_INSTANTIATE(M)                                                                     \
+  template void Renderer::Impl::ClipAndEmit<M>(Chunk&, int32_t, const std::array<ClipVertex, 3>&, \
+                                               const M::Face&, const RenderOptions&);
+GIMBAL_FOR_EACH_MODEL(GIMBAL_INSTANTIATE)
+#undef GIMBAL_INSTANTIATE
 
 }  // namespace gimbal

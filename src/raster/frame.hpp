@@ -40,7 +40,7 @@ struct FrameMaterial {
 // A triangle ready for the tiles: fixed-point screen vertices (8 sub-pixel bits) with edge
 // functions positive inside, and float planes over pixel centres for depth and the screen-space
 // barycentrics of vertices 1 and 2. Two cache lines: the setup writes one per triangle and the
-// tiles read it back, on other cores (flat shading's colour lives beside, in Chunk::flat).
+// tiles read it back, on other cores (the shading model's record lives beside, in Chunk::records).
 struct alignas(64) TriSetup {
   int64_t c[3];        // edge constants (top-left bias folded in)
   int32_t a[3], b[3];  // edge gradients: e = a * sx + b * sy + c at fixed-point sample (sx, sy)

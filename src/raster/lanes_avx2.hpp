@@ -8,12 +8,13 @@
 // with them), and the renderer calls the kernels only where the CPU has AVX2. No lambdas in
 // them: a lambda does not inherit the target.
 //
-// These headers serve those three files only, and keep what they define in an unnamed
-// namespace: with internal linkage each kernel file inlines them as it did when all of them
-// were one file. With external linkage GCC kept RowWindow and SampleLevel8 out of line, which
-// took ctf_inyard's frame from 454 to 507 million instructions. Everything is declared inline
-// (or a template), so that a file does not warn of what it leaves unused; the out-of-line
-// samplers (noinline) are then in the raster and the shade pass's files each.
+// These headers (this one, sample_avx2.hpp, shade_avx2.hpp and the models' model_*_avx2.hpp)
+// serve those three files only, and keep what they define in an unnamed namespace: with internal
+// linkage each kernel file inlines them as it did when all of them were one file. With external
+// linkage GCC kept RowWindow and SampleLevel8 out of line, which took ctf_inyard's frame from 454
+// to 507 million instructions. Everything is declared inline (or a template), so that a file does
+// not warn of what it leaves unused; the out-of-line samplers (noinline) are then in the raster and
+// the shade pass's files each.
 #pragma once
 
 #include <immintrin.h>

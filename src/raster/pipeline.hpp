@@ -2,16 +2,20 @@
 // chunks, each worker's scratch, and the clip-space and screen-space vertex helpers. The stages
 // live in files of their own, in pipeline order:
 //   prepare.cpp       the frame: materials, instances, vertex tasks, setup chunks;
-//   vertex_stage.cpp  1. vertices to view space and clip space, Gouraud's lighting;
+//   vertex_stage.cpp  1. vertices to view space and clip space, lit where the model says;
 //   setup_stage.cpp   2. triangles: projection, culling, fixed-point setup, binning into tiles
 //                        (setup.hpp, with eight at a time in setup_avx2.cpp);
 //   clip.cpp          2. the triangles that cross the near or far plane or the guard band;
 //   tile_stage.cpp    3. tiles: the raster pass (scalar reference, raster_sse2.hpp, the AVX2
 //                        pass in raster_avx2.cpp, plain triangles drawn whole in
-//                        plain_avx2.cpp) and the shade pass (shaders.hpp, the scalar reference;
-//                        shade_sse2.hpp; shade_avx2.cpp), declared in tile_avx2.hpp; the AVX2
-//                        files share lanes_avx2.hpp, sample_avx2.hpp and shade_avx2.hpp;
+//                        plain_avx2.cpp) and the shade pass (the model's Shade, the scalar
+//                        reference, on shaders.hpp's Fragment; its Shade4 on shade_sse2.hpp;
+//                        shade_avx2.cpp), the AVX2 kernels declared in tile_avx2.hpp; the AVX2
+//                        files share lanes_avx2.hpp, sample_avx2.hpp and shade_avx2.hpp, and
+//                        take the models' eight-lane forms from model_*_avx2.hpp;
 //   renderer.cpp      the public Renderer: the stages in order, the statistics.
+// Every stage takes the frame's shading model (models.hpp: one file per model) as a template
+// parameter; renderer.cpp picks it, once per frame.
 #pragma once
 
 #include <emmintrin.h>
@@ -22,11 +26,13 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <tuple>
 #include <vector>
 
 #include "frame.hpp"
 #include "gimbal/core/thread_pool.hpp"
 #include "gimbal/raster/renderer.hpp"
+#include "models.hpp"
 #include "setup.hpp"
 #include "shaders.hpp"
 #include "streaming.hpp"
@@ -211,10 +217,21 @@ struct Renderer::Impl {
     // frame, so that a new triangle overwrites one instead of zeroing it first.
     std::vector<TriSetup> tris;
     uint32_t triCount = 0;
-    std::vector<LitColor> flat;  // flat shading: each triangle's colour, as tris (kept likewise)
-    // Gouraud: each triangle's colour planes, as tris (not made for lightmapped materials with
-    // textures on, which are not lit).
-    std::vector<detail::GouraudPlanes> gouraud;
+    // The shading model's record of each triangle (Model::Record), as tris (kept likewise).
+    detail::ModelRecords records;
+    template <class Model>
+    std::vector<typename Model::Record>& Records() {
+      return std::get<std::vector<typename Model::Record>>(records);
+    }
+    // Triangle `local`'s record, or null for a model that keeps none.
+    template <class Model>
+    const typename Model::Record* RecordOf(uint32_t local) const {
+      if constexpr (detail::kHasRecord<Model>) {
+        return std::get<std::vector<typename Model::Record>>(records).data() + local;
+      } else {
+        return nullptr;
+      }
+    }
     std::vector<Varying> clipped;
     struct Fixup {
       uint32_t triangle, vertex;  // tris[triangle].v0 = &clipped[vertex]
@@ -261,48 +278,59 @@ struct Renderer::Impl {
     alignas(64) std::array<uint32_t, kTileSize * kTileSize> color;
   };
 
+  // The stages take the frame's shading model (models.hpp) as `Model`. `litVertices`: the
+  // model's kLitVertices.
   void Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
-               const color4& ambient, const RenderOptions& options);
+               const color4& ambient, const RenderOptions& options, bool litVertices);
+  template <class Model>
   void VertexStage(const RenderOptions& options);
   // `level`: with AVX2, eight triangles' geometry at a time (SetupGeometryAvx2).
+  template <class Model>
   void SetupStage(const RenderOptions& options, SimdLevel level);
+  template <class Model>
   void SetupChunk(Chunk& chunk, const RenderOptions& options, int worker, SimdLevel level);
   void ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch& s);
-  // A triangle whose vertices all project and whose `area` (ScreenArea) culling kept.
+  // A triangle whose vertices all project and whose `area` (ScreenArea) culling kept; `face`:
+  // what the model took from the whole triangle (Model::MakeFace).
+  template <class Model>
   void Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv, int64_t area,
-            const std::array<uint32_t, 3>& index, const LitColor& flat,
+            const std::array<uint32_t, 3>& index, const typename Model::Face& face,
             const RenderOptions& options);
   // The rest of a triangle whose geometry `g` is set up (SetupGeometry): its remaining fields,
-  // Gouraud's planes, its flat colour, its tile pairs.
+  // the model's record (Model::MakeRecord), its tile pairs.
+  template <class Model>
   void Place(Chunk& chunk, int32_t material, const TriSetup& geometry, const Clockwise& c,
-             const LitColor& flat, const RenderOptions& options);
+             const typename Model::Face& face, const RenderOptions& options);
+  template <class Model>
   void ClipAndEmit(Chunk& chunk, int32_t material, const std::array<ClipVertex, 3>& tri,
-                   const LitColor& flat, const RenderOptions& options);
+                   const typename Model::Face& face, const RenderOptions& options);
   // The raster pass: depth and the visibility buffer, and with DrawsPlainInRaster the plain
   // triangles' colours too. Whether any triangle is left for the shade pass.
+  template <class Model>
   bool RasterTile(int tile, int worker, const RenderOptions& options, SimdLevel level);
-  // Fetches both cache lines of a triangle's TriSetup, and with `gouraud` its colour planes.
-  static void PrefetchTriangle(const Chunk& chunk, uint32_t local, bool gouraud);
+  // Fetches both cache lines of a triangle's TriSetup, and with Model::kPrefetchRecord its
+  // record.
+  template <class Model>
+  static void PrefetchTriangle(const Chunk& chunk, uint32_t local);
   // Whether the raster pass draws plain triangles (FrameMaterial::plain) whole: at AVX2, in the
   // shading models with an eight-lane form. A second pass over the ids cost the bunny more than
   // the pixels that one pass shades and a nearer triangle then covers (2 % of them).
-  static bool DrawsPlainInRaster(const RenderOptions& options, SimdLevel level) {
-    return level >= SimdLevel::AVX2 &&
-           (options.shading == Shading::Flat || options.shading == Shading::Gouraud);
+  template <class Model>
+  static bool DrawsPlainInRaster(SimdLevel level) {
+    return level >= SimdLevel::AVX2 && Model::kEightLanes;
   }
-  // Stage 3 over every tile, with the shading model's shader.
+  // Stage 3 over every tile.
+  template <class Model>
   void TileStage(const RenderOptions& options, SimdLevel level, Image& out, ImageF* depth);
   // A tile that no triangle touches: the background (and depth 1) straight into the frame,
   // without the tile buffers. False when some triangle does touch it.
   bool FillEmptyTile(int tile, const RenderOptions& options, Image& out, ImageF* depth);
-  template <class Shader>
+  template <class Model>
   void ShadeTile(int tile, int worker, const RenderOptions& options, Image& out, ImageF* depth);
-  template <class Shader>
   // `deferred`: RasterTile left triangles for this pass (else it only writes the colours out).
+  template <class Model>
   void ShadeTileSimd(int tile, int worker, const RenderOptions& options, SimdLevel level,
                      bool deferred, Image& out, ImageF* depth);
-  LitColor FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
-                     uint32_t i2) const;
 
   ThreadPool pool;
   // Whether this frame writes its triangles, and Gouraud's vertices, with streaming stores

@@ -11,68 +11,14 @@
 #include <cstdint>
 
 #include "lanes_avx2.hpp"
+#include "model_flat_avx2.hpp"
+#include "model_gouraud_avx2.hpp"
 #include "shade_avx2.hpp"
 
 #if defined(__x86_64__)
 
 namespace gimbal::detail {
 namespace {
-
-// A plain triangle's shading across the lanes: flat's one colour, or Gouraud's planes with each
-// one's p[1] held across the lanes and its row sum p[0] + p[2] dy taken once per row (Row). Each
-// in its own variable, so that they stay in registers.
-template <Shader8 kShader>
-struct PlainShade8 {
-  const LitColor* lit;          // flat shading's colour
-  const GouraudPlanes* planes;  // Gouraud's
-  __m256i flat;                 // flat: the packed colour
-  bool opaque, noSpecular;      // Gouraud: TriSetup's flags
-  float w[3];                   // the plane of 1/w (Fragment::Begin's)
-  __m256 aw, ar, ag, ab;        // p[1] of w, r, g, b across the lanes
-  __m256 rw, rr, rg, rb;        // and their row sums
-
-  GIMBAL_AVX2 void Begin(const TriSetup& t) {
-    if constexpr (kShader == Shader8::Flat) {
-      Fragment8 q;
-      q.f.flat = lit;
-      flat = ShadeFlat8<false>(q, 0xFF);
-    } else {
-      Fragment::Plane(t, 1.0f, 1.0f, 1.0f, w);
-      opaque = t.opaque;
-      noSpecular = t.noSpecular;
-      const float(*g)[8] = planes->p;
-      aw = _mm256_set1_ps(w[1]);
-      ar = _mm256_set1_ps(g[1][0]);
-      ag = _mm256_set1_ps(g[1][1]);
-      ab = _mm256_set1_ps(g[1][2]);
-    }
-  }
-  GIMBAL_AVX2 void Row(__m256 dy) {
-    if constexpr (kShader == Shader8::Gouraud) {
-      const float(*g)[8] = planes->p;
-      rw = RowPlane(w[0], w[2], dy);
-      rr = RowPlane(g[0][0], g[2][0], dy);
-      rg = RowPlane(g[0][1], g[2][1], dy);
-      rb = RowPlane(g[0][2], g[2][2], dy);
-    }
-  }
-  // ShadeGouraud8's bytes (PlaneAt8 in two steps), at offsets dx and dy after Row(dy).
-  GIMBAL_AVX2 __attribute__((always_inline)) __m256i At(__m256 dx, __m256 dy) const {
-    if constexpr (kShader == Shader8::Flat) return flat;
-    const __m256 invW =
-        _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_add_ps(rw, _mm256_mul_ps(aw, dx)));
-    __m256 r = _mm256_mul_ps(_mm256_add_ps(rr, _mm256_mul_ps(ar, dx)), invW);
-    __m256 g = _mm256_mul_ps(_mm256_add_ps(rg, _mm256_mul_ps(ag, dx)), invW);
-    __m256 b = _mm256_mul_ps(_mm256_add_ps(rb, _mm256_mul_ps(ab, dx)), invW);
-    if (!noSpecular) {  // Surface8's diffuse + specular (+ 0 without one: the same bytes)
-      r = _mm256_add_ps(r, GouraudAt8(planes->p, 5, dx, dy, invW));
-      g = _mm256_add_ps(g, GouraudAt8(planes->p, 6, dx, dy, invW));
-      b = _mm256_add_ps(b, GouraudAt8(planes->p, 7, dx, dy, invW));
-    }
-    const __m256 alpha = opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(planes->p, 3, dx, dy, invW);
-    return PackPixels8({r, g, b, alpha});
-  }
-};
 
 // The depth test of eight pixels (DepthGroup's operations) whose depth planes' row sums are
 // `zRow` and offsets from refX `dx`, the covered lanes `inside`: the lanes that pass, with
@@ -117,13 +63,12 @@ GIMBAL_AVX2 inline void StorePass(__m256i pass, __m256i packed, uint32_t* lo, ui
 
 // The pixels `pass` of a plain triangle (DepthPass's) at offsets dx, dy, shaded into `color` at
 // `lo` and `hi` (the two halves' places; with kIds, their ids become kNoTriangle), after
-// PlainShade8's Begin and Row. Returns how many.
-template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 __attribute__((always_inline)) inline size_t DrawPass(const PlainShade8<kShader>& s,
-                                                                  __m256i pass, __m256 dx,
-                                                                  __m256 dy, uint32_t* color,
-                                                                  uint32_t* ids, size_t lo,
-                                                                  size_t hi) {
+// the model's Plain Begin and Row. Returns how many.
+template <class Plain, bool kIds>
+GIMBAL_AVX2 __attribute__((always_inline)) inline size_t DrawPass(const Plain& s, __m256i pass,
+                                                                  __m256 dx, __m256 dy,
+                                                                  uint32_t* color, uint32_t* ids,
+                                                                  size_t lo, size_t hi) {
   const int active = Mask(pass);
   if (active == 0) return 0;
   StorePass<kIds>(pass, s.At(dx, dy), color + lo, color + hi, kIds ? ids + lo : nullptr,
@@ -137,10 +82,10 @@ GIMBAL_AVX2 __attribute__((always_inline)) inline size_t DrawPass(const PlainSha
 // the pixels that shift adds lie outside the triangle's box (a box the tile cuts is never
 // shifted on that side), where some edge function is negative, so the edges alone decide
 // coverage. Every value there fits in int32 (TriSetup::small allows 7 pixels beyond the box).
-template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, int x0, int x1,
-                                   int y0, int y1, int tileX0, int tileY0, float* depth,
-                                   uint32_t* color, uint32_t* ids) {
+template <class Plain, bool kIds>
+GIMBAL_AVX2 size_t DrawPlainBlocks(Plain& s, const TriSetup& t, int x0, int x1, int y0, int y1,
+                                   int tileX0, int tileY0, float* depth, uint32_t* color,
+                                   uint32_t* ids) {
   const int left = x0 - tileX0, right = x1 - tileX0;
   const int bx0 = std::min(left, kTileSize - 4 * ((right - left) / 4 + 1));
   const int ly0 = y0 - tileY0, ly1 = y1 - tileY0;
@@ -190,7 +135,7 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, i
       const size_t p = at + size_t(bx);
       const __m256i inside = _mm256_xor_si256(_mm256_srai_epi32(e, 31), _mm256_set1_epi32(-1));
       const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + kTileSize);
-      drawn += DrawPass<kShader, kIds>(s, pass, dx, dy, color, ids, p, p + kTileSize);
+      drawn += DrawPass<Plain, kIds>(s, pass, dx, dy, color, ids, p, p + kTileSize);
     }
   }
   return drawn;
@@ -198,9 +143,9 @@ GIMBAL_AVX2 size_t DrawPlainBlocks(PlainShade8<kShader>& s, const TriSetup& t, i
 
 // A large plain triangle row by row, over each row's exact span (SpanOfRow) in groups of eight
 // from a multiple of 8.
-template <Shader8 kShader, bool kIds>
-GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int x0, int x1, int y0,
-                                 int y1, int tileX0, int tileY0, float* depth, uint32_t* color,
+template <class Plain, bool kIds>
+GIMBAL_AVX2 size_t DrawPlainRows(Plain& s, const TriSetup& t, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* color,
                                  uint32_t* ids) {
   const __m256 zA = _mm256_set1_ps(t.zA);
   const __m256 lanePx =
@@ -226,39 +171,43 @@ GIMBAL_AVX2 size_t DrawPlainRows(PlainShade8<kShader>& s, const TriSetup& t, int
           _mm256_sub_ps(_mm256_add_ps(lanePx, _mm256_set1_ps(float(gx))), _mm256_set1_ps(t.refX));
       const size_t p = row + size_t(gx);
       const __m256i pass = DepthPass(inside, zRow, zA, dx, depth + p, depth + p + 4);
-      drawn += DrawPass<kShader, kIds>(s, pass, dx, dy, color, ids, p, p + 4);
+      drawn += DrawPass<Plain, kIds>(s, pass, dx, dy, color, ids, p, p + 4);
     }
   }
   return drawn;
 }
 
-template <Shader8 kShader, bool kIds>
+// A plain triangle of model `Model` (Form8<Model>::Plain), its record `record`.
+template <class Model, bool kIds>
 GIMBAL_AVX2 size_t DrawPlain(const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
                              int tileY0, float* depth, uint32_t* color, uint32_t* ids,
-                             const GouraudPlanes* planes, const LitColor* flat) {
-  PlainShade8<kShader> s;
-  s.lit = flat;
-  s.planes = planes;
-  return t.small ? DrawPlainBlocks<kShader, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth,
-                                                  color, ids)
-                 : DrawPlainRows<kShader, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth, color,
-                                                ids);
+                             const typename Form8<Model>::Record* record) {
+  using Plain = typename Form8<Model>::Plain;
+  Plain s;
+  s.record = record;
+  return t.small
+             ? DrawPlainBlocks<Plain, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth, color, ids)
+             : DrawPlainRows<Plain, kIds>(s, t, x0, x1, y0, y1, tileX0, tileY0, depth, color, ids);
 }
 
 }  // namespace
 
-GIMBAL_AVX2 size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, int x0, int x1, int y0, int y1,
+GIMBAL_AVX2 size_t DrawPlainAvx2(FlatModel, const TriSetup& t, int x0, int x1, int y0, int y1,
                                  int tileX0, int tileY0, float* depth, uint32_t* color,
-                                 uint32_t* ids, const GouraudPlanes* planes, const LitColor* flat) {
-  if (shader == Shader8::Flat)
-    return ids != nullptr ? DrawPlain<Shader8::Flat, true>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
-                                                           color, ids, planes, flat)
-                          : DrawPlain<Shader8::Flat, false>(t, x0, x1, y0, y1, tileX0, tileY0,
-                                                            depth, color, ids, planes, flat);
-  return ids != nullptr ? DrawPlain<Shader8::Gouraud, true>(t, x0, x1, y0, y1, tileX0, tileY0,
-                                                            depth, color, ids, planes, flat)
-                        : DrawPlain<Shader8::Gouraud, false>(t, x0, x1, y0, y1, tileX0, tileY0,
-                                                             depth, color, ids, planes, flat);
+                                 uint32_t* ids, const LitColor* flat) {
+  return ids != nullptr ? DrawPlain<FlatModel, true>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                     color, ids, flat)
+                        : DrawPlain<FlatModel, false>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                      color, ids, flat);
+}
+
+GIMBAL_AVX2 size_t DrawPlainAvx2(GouraudModel, const TriSetup& t, int x0, int x1, int y0, int y1,
+                                 int tileX0, int tileY0, float* depth, uint32_t* color,
+                                 uint32_t* ids, const GouraudPlanes* planes) {
+  return ids != nullptr ? DrawPlain<GouraudModel, true>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                        color, ids, planes)
+                        : DrawPlain<GouraudModel, false>(t, x0, x1, y0, y1, tileX0, tileY0, depth,
+                                                         color, ids, planes);
 }
 
 }  // namespace gimbal::detail

@@ -17,7 +17,8 @@ int32_t MaterialSlot(int material, size_t sceneMaterials, bool vertexColors) {
 }  // namespace
 
 void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<const Light> lights,
-                             const color4& ambient, const RenderOptions& options) {
+                             const color4& ambient, const RenderOptions& options,
+                             bool litVertices) {
   rig.Set(lights, ambient, view.view, options.lighting);
 
   // Each material twice (MaterialSlot): as it is, then for meshes with vertex colours.
@@ -107,11 +108,11 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   halfW = 0.5f * float(options.width);
   halfH = 0.5f * float(options.height);
 
-  // Per-vertex materials for Gouraud lighting (the last range naming a vertex wins), for the
-  // instances of more than one: the others' vertices all have their sole material.
+  // Per-vertex materials for the vertex stage's lighting (the last range naming a vertex wins),
+  // for the instances of more than one: the others' vertices all have their sole material.
   const bool mixed = std::any_of(instances.begin(), instances.end(),
                                  [](const InstanceWork& w) { return w.soleMaterial == kMixed; });
-  if (options.shading == Shading::Gouraud && mixed) {
+  if (litVertices && mixed) {
     vertexMaterial.assign(vertexCount, -1);
     for (size_t c = 0; c < chunkCount; ++c) {
       const Chunk& chunk = chunks[c];

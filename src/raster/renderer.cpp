@@ -35,12 +35,16 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const SimdLevel level = std::min(o.simd.value_or(ActiveSimdLevel()), DetectSimdLevel());
-  im.Prepare(scene, view, lights, ambient, o);
-  im.VertexStage(o);
-  const auto t1 = Clock::now();
-  im.SetupStage(o, level);
-  const auto t2 = Clock::now();
-  im.TileStage(o, level, out, depth);
+  Clock::time_point t1, t2;
+  detail::WithModel(o.shading, [&](auto model) {
+    using Model = decltype(model);
+    im.Prepare(scene, view, lights, ambient, o, Model::kLitVertices);
+    im.VertexStage<Model>(o);
+    t1 = Clock::now();
+    im.SetupStage<Model>(o, level);
+    t2 = Clock::now();
+    im.TileStage<Model>(o, level, out, depth);
+  });
   const auto t3 = Clock::now();
   im.chooser.Record(std::chrono::duration<double, std::milli>(t3 - t0).count());
   if (stats != nullptr) {
@@ -68,12 +72,16 @@ std::vector<uint16_t> detail::CountCoverage(const RenderOptions& options, const 
                options.height <= kMaxSide);
   Renderer::Impl im(options.threads > 0 ? options.threads : AvailableCores());
   std::vector<uint16_t> counts(size_t(options.width) * size_t(options.height), 0);
-  im.Prepare(scene, view, scene.lights, scene.ambient, options);
-  im.VertexStage(options);
-  im.SetupStage(options, std::min(options.simd.value_or(ActiveSimdLevel()), DetectSimdLevel()));
-  im.coverage = &counts;
-  im.pool.Run(im.tilesX * im.tilesY, [&](int tile, int worker) {
-    im.RasterTile(tile, worker, options, SimdLevel::Scalar);
+  detail::WithModel(options.shading, [&](auto model) {
+    using Model = decltype(model);
+    im.Prepare(scene, view, scene.lights, scene.ambient, options, Model::kLitVertices);
+    im.VertexStage<Model>(options);
+    im.SetupStage<Model>(options,
+                         std::min(options.simd.value_or(ActiveSimdLevel()), DetectSimdLevel()));
+    im.coverage = &counts;
+    im.pool.Run(im.tilesX * im.tilesY, [&](int tile, int worker) {
+      im.RasterTile<Model>(tile, worker, options, SimdLevel::Scalar);
+    });
   });
   return counts;
 }

@@ -1,35 +1,26 @@
 // Stage 2: each chunk's triangles projected, culled, set up in fixed point (eight at a time with
-// AVX2) and binned into the tiles they touch; flat shading's face colours.
+// AVX2) and binned into the tiles they touch, with the shading model's per-triangle records.
 #include "pipeline.hpp"
 
 namespace gimbal {
 
-LitColor Renderer::Impl::FaceColor(const Chunk& chunk, int32_t material, uint32_t i0, uint32_t i1,
-                                   uint32_t i2) const {
-  const Varying &a = varyings[i0], &b = varyings[i1], &c = varyings[i2];
-  const FrameMaterial& fm = materials[size_t(material)];
-  SurfaceColors colors = fm.colors;
-  const Mesh& mesh = *instances[chunk.instance].mesh;
-  if (mesh.colors.size() == mesh.positions.size())
-    colors.diffuse = (a.diffuse + b.diffuse + c.diffuse) * (1.0f / 3.0f);
-  const point3 normal = ((b.position - a.position) ^ (c.position - a.position)).Normalized();
-  return LightPoint(rig, colors, (a.position + b.position + c.position) * (1.0f / 3.0f), normal);
-}
-
+template <class Model>
 void Renderer::Impl::Emit(Chunk& chunk, int32_t material, const std::array<ScreenVertex, 3>& sv,
-                          int64_t area, const std::array<uint32_t, 3>& index, const LitColor& flat,
-                          const RenderOptions& options) {
+                          int64_t area, const std::array<uint32_t, 3>& index,
+                          const typename Model::Face& face, const RenderOptions& options) {
   const Clockwise c(sv, area, index);
   TriSetup g;
   if (!detail::SetupGeometry(c.X, c.Y, c.z, options.width, options.height, g)) {
     ++chunk.culled;
     return;
   }
-  Place(chunk, material, g, c, flat, options);
+  Place<Model>(chunk, material, g, c, face, options);
 }
 
+template <class Model>
 void Renderer::Impl::Place(Chunk& chunk, int32_t material, const TriSetup& geometry,
-                           const Clockwise& c, const LitColor& flat, const RenderOptions& options) {
+                           const Clockwise& c, const typename Model::Face& face,
+                           const RenderOptions& options) {
   const uint32_t local = chunk.triCount++;
   if (local == chunk.tris.size()) chunk.tris.emplace_back();
   TriSetup t = geometry;
@@ -50,32 +41,21 @@ void Renderer::Impl::Place(Chunk& chunk, int32_t material, const TriSetup& geome
   }
   t.material = material;
   t.opaque = t.noSpecular = false;
-  if (options.shading == Shading::Gouraud) {
-    if (local == chunk.gouraud.size()) chunk.gouraud.emplace_back();
-    const FrameMaterial& m = materials[size_t(material)];
-    if (m.lightmap == nullptr || !options.textures) {
-      const Varying* v[3];
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t i = vertex[k] & ~kClippedVertex;
-        v[k] = (vertex[k] & kClippedVertex) != 0 ? &chunk.clipped[i] : &varyings[i];
-      }
-      if (streaming) {
-        detail::GouraudPlanes g;
-        detail::MakeGouraudPlanes(t, v, g);
-        StreamStore(&chunk.gouraud[local], g);
-      } else {
-        detail::MakeGouraudPlanes(t, v, chunk.gouraud[local]);  // in place: no copy
-      }
+  if constexpr (detail::kHasRecord<Model>) {  // before t is stored: the record may set its flags
+    auto& records = chunk.Records<Model>();
+    if (local == records.size()) records.emplace_back();
+    const Varying* v[3];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t i = vertex[k] & ~kClippedVertex;
+      v[k] = (vertex[k] & kClippedVertex) != 0 ? &chunk.clipped[i] : &varyings[i];
     }
+    Model::MakeRecord(t, v, face, materials[size_t(material)], options.textures, streaming,
+                      records[local]);
   }
   if (streaming) {
     StreamStore(&chunk.tris[local], t);
   } else {
     chunk.tris[local] = t;
-  }
-  if (options.shading == Shading::Flat) {
-    if (local == chunk.flat.size()) chunk.flat.emplace_back();
-    chunk.flat[local] = flat;
   }
   for (int ty = t.minY >> kTileShift; ty <= (t.maxY >> kTileShift); ++ty)
     for (int tx = t.minX >> kTileShift; tx <= (t.maxX >> kTileShift); ++tx)
@@ -117,6 +97,7 @@ void Renderer::Impl::ListVertices(Chunk& chunk, const Mesh& mesh, WorkerScratch&
   for (const uint32_t v : chunk.vertices) s.slotOf[v] = kNoSlot;  // clean for the next use
 }
 
+template <class Model>
 void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int worker,
                                 SimdLevel level) {
   const InstanceWork& w = instances[chunk.instance];
@@ -134,7 +115,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   }
   const ScreenVertex* screen = s.screen.data();
   const point4* clip = s.clip.data();
-  const bool flat = options.shading == Shading::Flat;
+  const bool vertexColours = mesh.colors.size() == mesh.positions.size();
   // Triangles inside the guard band wait in `batch` for SetupGeometryAvx2, eight at a time, in
   // their order: a triangle to clip first takes the ones before it through.
   const bool batched = level >= SimdLevel::AVX2;
@@ -142,7 +123,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   struct Waiting {
     Clockwise c;
     int32_t material;
-    LitColor face;
+    typename Model::Face face;
   };
   std::array<Waiting, 8> waiting;
   int waitingCount = 0;
@@ -159,7 +140,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     for (int k = 0; k < waitingCount; ++k) {
       const Waiting& w8 = waiting[size_t(k)];
       if ((live & (1 << k)) != 0) {
-        Place(chunk, w8.material, out[size_t(k)], w8.c, w8.face, options);
+        Place<Model>(chunk, w8.material, out[size_t(k)], w8.c, w8.face, options);
       } else {
         ++chunk.culled;
       }
@@ -171,8 +152,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   for (const Segment& segment : chunk.segments) {
     const int32_t material = segment.material;
     const FrameMaterial& fm = materials[size_t(material)];
-    const bool planes =
-        options.shading == Shading::Gouraud && (fm.lightmap == nullptr || !options.textures);
+    const bool readsVertices = Model::ReadsVertices(fm, options.textures);
     for (uint32_t t = segment.first; t < segment.first + segment.count; ++t, slot += 3) {
       if (slot[0] == kNoSlot || slot[1] == kNoSlot || slot[2] == kNoSlot) {
         ++chunk.culled;
@@ -195,12 +175,12 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
         ++chunk.culled;
         continue;
       }
-      const LitColor face =
-          flat ? FaceColor(chunk, material, index[0], index[1], index[2]) : LitColor{};
+      const typename Model::Face face = Model::MakeFace(rig, fm, vertexColours, varyings[index[0]],
+                                                        varyings[index[1]], varyings[index[2]]);
       if (((k0 | k1 | k2) & kNeedsClip) == 0) {
         // Inside the guard band (kNeedsClip clear): all three project.
         if (!batched) {
-          Emit(chunk, material, {s0, s1, s2}, area, index, face, options);
+          Emit<Model>(chunk, material, {s0, s1, s2}, area, index, face, options);
           continue;
         }
         const Clockwise c({s0, s1, s2}, area, index);
@@ -211,9 +191,9 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
           batch.z[v][k] = c.z[v];
         }
         waiting[k] = Waiting{c, material, face};
-        // Gouraud's planes read the lit colours of its vertices, which the vertex stage wrote
-        // on any core: fetched while the batch fills.
-        if (planes)
+        // The model's record reads the vertices (Gouraud's planes, their lit colours), which the
+        // vertex stage wrote on any core: fetched while the batch fills.
+        if (readsVertices)
           for (int v = 0; v < 3; ++v) {
             const char* at = reinterpret_cast<const char*>(&varyings[index[size_t(v)]]);
             __builtin_prefetch(at + offsetof(Varying, diffuse));
@@ -222,11 +202,11 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
         if (++waitingCount == 8) flush();
       } else {
         flush();
-        ClipAndEmit(chunk, material,
-                    {ClipVertex{clip[slot[0]], varyings[index[0]]},
-                     ClipVertex{clip[slot[1]], varyings[index[1]]},
-                     ClipVertex{clip[slot[2]], varyings[index[2]]}},
-                    face, options);
+        ClipAndEmit<Model>(chunk, material,
+                           {ClipVertex{clip[slot[0]], varyings[index[0]]},
+                            ClipVertex{clip[slot[1]], varyings[index[1]]},
+                            ClipVertex{clip[slot[2]], varyings[index[2]]}},
+                           face, options);
       }
     }
   }
@@ -246,9 +226,19 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
   for (const Chunk::Fixup& f : chunk.fixups) chunk.tris[f.triangle].v0 = &chunk.clipped[f.vertex];
 }
 
+template <class Model>
 void Renderer::Impl::SetupStage(const RenderOptions& options, SimdLevel level) {
-  pool.Run(static_cast<int>(chunkCount),
-           [&](int task, int worker) { SetupChunk(chunks[size_t(task)], options, worker, level); });
+  pool.Run(static_cast<int>(chunkCount), [&](int task, int worker) {
+    SetupChunk<Model>(chunks[size_t(task)], options, worker, level);
+  });
 }
+
+#define GIMBAL_INSTANTIATE(M)                                                                    \
+  template void Renderer::Impl::SetupStage<M>(const RenderOptions&, SimdLevel);                  \
+  template void Renderer::Impl::Emit<M>(Chunk&, int32_t, const std::array<ScreenVertex, 3>&,     \
+                                        int64_t, const std::array<uint32_t, 3>&, const M::Face&, \
+                                        const RenderOptions&);
+GIMBAL_FOR_EACH_MODEL(GIMBAL_INSTANTIATE)
+#undef GIMBAL_INSTANTIATE
 
 }  // namespace gimbal

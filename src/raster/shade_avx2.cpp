@@ -11,6 +11,8 @@
 #include <cstdint>
 
 #include "lanes_avx2.hpp"
+#include "model_flat_avx2.hpp"
+#include "model_gouraud_avx2.hpp"
 #include "sample_avx2.hpp"
 #include "shade_avx2.hpp"
 
@@ -28,16 +30,22 @@ GIMBAL_AVX2 inline __m256i Lightmapped8(const Fragment8& q, int active) {
   return ModulateTexels8(c, SampleBytes8(q, *m.lightmap, 1, active), m.emissiveBytes);
 }
 
-// What the shade pass's triangles are made of: a lightmapped material, or one with a diffuse
-// texture (plain ones, with neither, DrawPlainAvx2 draws in the raster pass).
-enum class SurfaceKind { Baked, Textured };
+// The lightmapped materials' form (with textures on): Lightmapped8 whatever the model, which
+// keeps nothing per triangle for them.
+struct BakedForm8 {
+  using Record = void;
+  static void Begin(Fragment&, const void*) {}
+  GIMBAL_AVX2 static __m256i Shade(const Fragment8& q, int active) {
+    return Lightmapped8(q, active);
+  }
+};
 
-// ShadeTriangleAvx2's loop for one shader and kind of surface.
-template <Shader8 kShader, SurfaceKind kKind>
+// ShadeTriangleAvx2's loop for one form (Form8<Model> or BakedForm8), with its record.
+template <class Form>
 GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial& m, int gx0,
                              int gx1, int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
-                             uint32_t* color, const RowSpans* spans, const GouraudPlanes* planes,
-                             const LitColor* flat) {
+                             uint32_t* color, const RowSpans* spans,
+                             const typename Form::Record* record) {
   const __m256i id8 = _mm256_set1_epi32(static_cast<int>(id));
   Fragment8 q;
   bool begun = false;
@@ -54,20 +62,11 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
       if (!begun) {  // bounds over the triangle's part of the tile
         Begin8(q, t, m, float(std::max<int>(t.minX, tileX0 + gx0)) + 0.5f, float(y0) + 0.5f,
                float(tileX0 + gx1) + 0.5f, float(y1) + 0.5f);
-        q.f.flat = flat;
-        if constexpr (kShader == Shader8::Gouraud && kKind == SurfaceKind::Textured)
-          q.f.BeginGouraud(*planes);
+        Form::Begin(q.f, record);
         begun = true;
       }
       At(q, tileX0 + gx, y);
-      __m256i packed;
-      if constexpr (kKind == SurfaceKind::Baked) {
-        packed = Lightmapped8(q, active);
-      } else if constexpr (kShader == Shader8::Flat) {
-        packed = ShadeFlat8<true>(q, active);
-      } else {
-        packed = ShadeGouraud8(q, active);
-      }
+      const __m256i packed = Form::Shade(q, active);
       auto* dst = reinterpret_cast<__m256i*>(color + row + size_t(gx));
       _mm256_storeu_si256(dst, _mm256_blendv_epi8(_mm256_loadu_si256(dst), packed, hit));
       shaded += size_t(std::popcount(unsigned(active)));
@@ -78,19 +77,27 @@ GIMBAL_AVX2 size_t ShadeRows(const TriSetup& t, uint32_t id, const FrameMaterial
 
 }  // namespace
 
-GIMBAL_AVX2 size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id,
+GIMBAL_AVX2 size_t ShadeTriangleAvx2(FlatModel, const TriSetup& t, uint32_t id,
+                                     const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
+                                     int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
+                                     uint32_t* color, const RowSpans* spans, const LitColor* flat) {
+  if (Baked(m, env.textures))
+    return ShadeRows<BakedForm8>(t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans,
+                                 nullptr);
+  return ShadeRows<Form8<FlatModel>>(t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans,
+                                     flat);
+}
+
+GIMBAL_AVX2 size_t ShadeTriangleAvx2(GouraudModel, const TriSetup& t, uint32_t id,
                                      const FrameMaterial& m, const ShadeEnv& env, int gx0, int gx1,
                                      int y0, int y1, int tileX0, int tileY0, const uint32_t* ids,
                                      uint32_t* color, const RowSpans* spans,
-                                     const GouraudPlanes* planes, const LitColor* flat) {
-  if (m.lightmap != nullptr && env.textures)
-    return ShadeRows<Shader8::Gouraud, SurfaceKind::Baked>(t, id, m, gx0, gx1, y0, y1, tileX0,
-                                                           tileY0, ids, color, spans, planes, flat);
-  return shader == Shader8::Flat
-             ? ShadeRows<Shader8::Flat, SurfaceKind::Textured>(
-                   t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, planes, flat)
-             : ShadeRows<Shader8::Gouraud, SurfaceKind::Textured>(
-                   t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans, planes, flat);
+                                     const GouraudPlanes* planes) {
+  if (Baked(m, env.textures))
+    return ShadeRows<BakedForm8>(t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color, spans,
+                                 nullptr);
+  return ShadeRows<Form8<GouraudModel>>(t, id, m, gx0, gx1, y0, y1, tileX0, tileY0, ids, color,
+                                        spans, planes);
 }
 
 }  // namespace gimbal::detail

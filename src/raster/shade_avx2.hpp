@@ -1,6 +1,6 @@
-// The shading models' eight-lane forms over a textured or plain surface (Surface4 and the
-// Shade4 shaders of shade_sse2.hpp, eight lanes): the shade pass (shade_avx2.cpp) and the plain
-// triangles drawn in the raster pass (plain_avx2.cpp) take them from here. The discipline of
+// The eight-lane surface (Surface4 of shade_sse2.hpp, eight lanes) and the shape of a shading
+// model's eight-lane forms (Form8), which the shade pass (shade_avx2.cpp) and the plain triangles
+// drawn in the raster pass (plain_avx2.cpp) take from the models' files. The discipline of
 // lanes_avx2.hpp holds: GIMBAL_AVX2 functions only, no lambdas.
 #pragma once
 
@@ -35,39 +35,16 @@ GIMBAL_AVX2 inline __m256i Surface8(const Fragment8& q, const Color8& diffuse,
                       _mm256_add_ps(diffuse.b, specular[2]), diffuse.a});
 }
 
-template <bool kTextured>
-GIMBAL_AVX2 inline __m256i ShadeFlat8(const Fragment8& q, int active) {
-  const LitColor& lit = *q.f.flat;
-  const Color8 d{_mm256_set1_ps(lit.diffuse.r), _mm256_set1_ps(lit.diffuse.g),
-                 _mm256_set1_ps(lit.diffuse.b), _mm256_set1_ps(lit.diffuse.a)};
-  const __m256 s[3] = {_mm256_set1_ps(lit.specular.r), _mm256_set1_ps(lit.specular.g),
-                       _mm256_set1_ps(lit.specular.b)};
-  return Surface8<kTextured>(q, d, s, active);
-}
-
-// Fragment::GouraudAt across the lanes, from Gouraud's planes `g`, at their offsets dx and dy
-// and their w.
-GIMBAL_AVX2 inline __m256 GouraudAt8(const float (*g)[8], int lane, __m256 dx, __m256 dy,
-                                     __m256 invW) {
-  return _mm256_mul_ps(PlaneAt8(g[0][lane], g[1][lane], g[2][lane], dx, dy), invW);
-}
-GIMBAL_AVX2 inline __m256 GouraudAt8(const Fragment8& q, int lane) {
-  return GouraudAt8(q.f.gouraud, lane, q.dx, q.dy, q.invW);
-}
-
-// Gouraud on a textured surface (plain ones are PlainShade8's).
-GIMBAL_AVX2 inline __m256i ShadeGouraud8(const Fragment8& q, int active) {
-  // With every vertex's alpha 1, the interpolated alpha is within a few ulps of 1, which gives
-  // byte 255 (and byte k times a texel's k / 255) exactly as 1 does.
-  const Color8 d{GouraudAt8(q, 0), GouraudAt8(q, 1), GouraudAt8(q, 2),
-                 q.f.opaque ? _mm256_set1_ps(1.0f) : GouraudAt8(q, 3)};
-  if (q.f.noSpecular) {
-    const __m256 zero[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    return TexturedSurface8(q, d, zero, active);  // x + 0 = x: the same bytes
-  }
-  const __m256 s[3] = {GouraudAt8(q, 5), GouraudAt8(q, 6), GouraudAt8(q, 7)};
-  return TexturedSurface8(q, d, s, active);
-}
+// A shading model's eight-lane forms (model_flat_avx2.hpp, model_gouraud_avx2.hpp), for the
+// models with kEightLanes:
+//   Record         the model's;
+//   Begin(f, r)    the model's Begin;
+//   Shade(q, a)    its Shade on a textured surface for the lanes `a` of q (after At), packed;
+//   Plain          its Shade on a plain surface (FrameMaterial::plain) for the plain kernels:
+//                  `record`, then Begin(t) once per triangle, Row(dy) once per row and At(dx, dy)
+//                  for eight pixels, packed.
+template <class Model>
+struct Form8;
 
 }  // namespace
 }  // namespace gimbal::detail

@@ -1,8 +1,8 @@
 // The tile stage's shading, four pixels at a time with SSE2 (baseline x86-64, so no dispatch).
 // The scalar ShadeTile is the reference: every operation here mirrors its float operations in
 // the same order (SSE2 has no fused multiply-add), so the two give the same bytes; tests compare
-// them. Shaders with a Shade4 (flat, Gouraud) run across the lanes; the others (Phong, depth,
-// normals) run their scalar Shade lane by lane.
+// them. The models with a Shade4 (kFourLanes: flat, Gouraud, in their files) run across the
+// lanes on Surface4 below; the others (Phong, depth, normals) run their Shade lane by lane.
 #pragma once
 
 #include <emmintrin.h>
@@ -267,44 +267,5 @@ __attribute__((always_inline)) inline __m128i Surface4(const Fragment4& q, const
   return PackPixels({_mm_add_ps(diffuse.r, specular[0]), _mm_add_ps(diffuse.g, specular[1]),
                      _mm_add_ps(diffuse.b, specular[2]), diffuse.a});
 }
-
-struct FlatShader4 {
-  __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
-                                                       int active) {
-    const LitColor& lit = *q.f.flat;
-    const Color4x4 d{_mm_set1_ps(lit.diffuse.r), _mm_set1_ps(lit.diffuse.g),
-                     _mm_set1_ps(lit.diffuse.b), _mm_set1_ps(lit.diffuse.a)};
-    const __m128 s[3] = {_mm_set1_ps(lit.specular.r), _mm_set1_ps(lit.specular.g),
-                         _mm_set1_ps(lit.specular.b)};
-    return Surface4(q, env, d, s, active);
-  }
-};
-
-struct GouraudShader4 {
-  __attribute__((always_inline)) static __m128i Shade4(const Fragment4& q, const ShadeEnv& env,
-                                                       int active) {
-    auto at = [&](int lane) {  // Fragment::GouraudAt
-      const float(*g)[8] = q.f.gouraud;
-      return _mm_mul_ps(q.PlaneAt(g[0][lane], g[1][lane], g[2][lane]), q.invW);
-    };
-    const Color4x4 d{at(0), at(1), at(2), at(3)};
-    const __m128 s[3] = {at(5), at(6), at(7)};
-    return Surface4(q, env, d, s, active);
-  }
-};
-
-// The SIMD counterpart of a scalar shader, where there is one.
-template <class Shader>
-struct Simd {
-  using type = void;
-};
-template <>
-struct Simd<FlatShader> {
-  using type = FlatShader4;
-};
-template <>
-struct Simd<GouraudShader> {
-  using type = GouraudShader4;
-};
 
 }  // namespace gimbal::detail

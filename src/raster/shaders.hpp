@@ -1,15 +1,10 @@
-// The shading models as small strategy types. The tile stage finds, for every covered pixel, its
-// triangle and perspective-correct barycentrics (a Fragment) and asks the shader for a colour;
-// the shader alone decides what is lit where:
-//   FlatShader     the triangle's colour, lit once in the triangle stage (face normal, centroid);
-//   GouraudShader  the vertex colours lit in the vertex stage, interpolated;
-//   PhongShader    normal and position interpolated, lit here;
-//   DepthShader, NormalsShader  debugging views.
-// Textures modulate the lit diffuse colour, then the specular is added (D3D's default stage).
-// Lightmapped materials (Quake III levels) show texture * lightmap: their light is baked.
+// What every shading model's fragment shares. The tile stage finds, for every covered pixel, its
+// triangle and perspective-correct barycentrics (a Fragment) and asks the frame's shading model
+// for a colour. The models themselves are one file each (models.hpp lists them): what each needs
+// at the vertex, at setup and at the fragment is written there once. Textures modulate the lit
+// diffuse colour, then the specular is added (D3D's default stage), in Surface below; lightmapped
+// materials (Quake III levels) show texture * lightmap: their light is baked.
 #pragma once
-
-#include <xmmintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +28,7 @@ struct ShadeEnv {
 // One covered pixel of one triangle.
 struct Fragment {
   const TriSetup* tri;
-  const LitColor* flat;  // flat shading: the triangle's colour (set by the caller)
+  const LitColor* flat;  // FlatModel's per-triangle state (its Begin): the triangle's colour
   const FrameMaterial* material;
   float dx, dy;      // the pixel centre's offset from vertex 0 (refX, refY)
   float b[3];        // perspective-correct barycentrics (sum 1, to rounding)
@@ -41,7 +36,7 @@ struct Fragment {
   float invW;        // 1 / W: the pixel's w
   float wPlane[3];   // the plane of 1/w over the screen (Plane)
   float dWdx, dWdy;  // its screen gradients, as the texture footprints use them
-  // Gouraud (BeginGouraud): the triangle's colour planes (GouraudPlanes::p) and its flags.
+  // GouraudModel's per-triangle state (its Begin): the colour planes (GouraudPlanes::p), flags.
   const float (*gouraud)[8];
   bool opaque;             // every vertex's diffuse alpha is 1
   bool noSpecular;         // no vertex has a specular colour (its planes are 0)
@@ -138,17 +133,6 @@ struct Fragment {
       fine[set] = rho2 * 1.02f <= 1.0f / 64.0f;
     }
   }
-  // Gouraud's colour planes (after Begin), as the setup made them.
-  void BeginGouraud(const GouraudPlanes& g) {
-    gouraud = g.p;
-    opaque = tri->opaque;
-    noSpecular = tri->noSpecular;
-  }
-  // Channel `lane` of Gouraud's colour at the pixel (after At).
-  float GouraudAt(int lane) const {
-    return PlaneAt(gouraud[0][lane], gouraud[1][lane], gouraud[2][lane], dx, dy) * invW;
-  }
-
   // Perspective-correct barycentrics at the pixel centre (x + 1/2, y + 1/2).
   void At(int x, int y) {
     const TriSetup& t = *tri;
@@ -183,48 +167,21 @@ struct Fragment {
   color4 Sample(const Texture& tex, int set) const { return Image::Unpack(SampleBytes(tex, set)); }
 };
 
-// The setup's half of Gouraud: the colour planes of triangle `t` from its vertices' lit colours,
-// four channels at a time with Fragment::Plane's operations, and its opaque and no-specular
-// flags. Interpolated as planes of c/w, a pixel's colour takes one product per channel, where
-// mixing by the barycentrics took three.
-inline void MakeGouraudPlanes(TriSetup& t, const Varying* const v[3], GouraudPlanes& g) {
-  static_assert(sizeof(color4) == 16 && sizeof(color3) == 12 &&
-                offsetof(Varying, specular) == offsetof(Varying, diffuse) + 16);
-  // Per vertex: diffuse r, g, b, a, then from diffuse.a on: (a, specular r, g, b).
-  auto at = [&](int k, size_t offset) {
-    return _mm_loadu_ps(reinterpret_cast<const float*>(reinterpret_cast<const char*>(v[k]) +
-                                                       offsetof(Varying, diffuse) + offset));
-  };
-  const __m128 d0 = at(0, 0), d1 = at(1, 0), d2 = at(2, 0);
-  const __m128 s0 = at(0, 12), s1 = at(1, 12), s2 = at(2, 12);
-  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
-  const int ones = _mm_movemask_ps(
-      _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(d0, one), _mm_cmpeq_ps(d1, one)), _mm_cmpeq_ps(d2, one)));
-  const int zeros = _mm_movemask_ps(_mm_and_ps(
-      _mm_and_ps(_mm_cmpeq_ps(s0, zero), _mm_cmpeq_ps(s1, zero)), _mm_cmpeq_ps(s2, zero)));
-  t.opaque = (ones & 8) != 0;
-  t.noSpecular = (zeros & 0xE) == 0xE;
-  const __m128 i0 = _mm_set1_ps(t.invW[0]), i1 = _mm_set1_ps(t.invW[1]),
-               i2 = _mm_set1_ps(t.invW[2]);
-  const __m128 a1 = _mm_set1_ps(t.bA[0]), a2 = _mm_set1_ps(t.bA[1]);
-  const __m128 b1 = _mm_set1_ps(t.bB[0]), b2 = _mm_set1_ps(t.bB[1]);
-  auto planes = [&](__m128 c0, __m128 c1, __m128 c2, int lane) {
-    const __m128 q0 = _mm_mul_ps(c0, i0);
-    const __m128 k1 = _mm_sub_ps(_mm_mul_ps(c1, i1), q0);
-    const __m128 k2 = _mm_sub_ps(_mm_mul_ps(c2, i2), q0);
-    _mm_store_ps(g.p[0] + lane, q0);
-    _mm_store_ps(g.p[1] + lane, _mm_add_ps(_mm_mul_ps(a1, k1), _mm_mul_ps(a2, k2)));
-    _mm_store_ps(g.p[2] + lane, _mm_add_ps(_mm_mul_ps(b1, k1), _mm_mul_ps(b2, k2)));
-  };
-  planes(d0, d1, d2, 0);
-  planes(s0, s1, s2, 4);
+// A shading model's setup types when it has nothing to take from a triangle before clipping
+// (Face) or to keep beside its TriSetup (Record).
+struct NoFace {};
+struct NoRecord {};
+
+// Whether a material's light is baked into its lightmap, so that no model lights it.
+inline bool Baked(const FrameMaterial& m, bool textures) {
+  return m.lightmap != nullptr && textures;
 }
 
 // The colour of a lit fragment after texturing.
 __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const ShadeEnv& env,
                                                      const LitColor& lit) {
   const FrameMaterial& m = *f.material;
-  if (m.lightmap != nullptr && env.textures) {
+  if (Baked(m, env.textures)) {
     // In bytes (ModulateTexels); Pack(Unpack(b)) gives b back.
     const uint32_t c = m.texture != nullptr ? f.SampleBytes(*m.texture, 0) : 0xFFFFFFFFu;
     return Image::Unpack(ModulateTexels(c, f.SampleBytes(*m.lightmap, 1), m.emissiveBytes));
@@ -232,46 +189,5 @@ __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const Sh
   if (m.texture != nullptr && env.textures) return Combine(lit, f.Sample(*m.texture, 0));
   return Combine(lit, color4::White);
 }
-
-struct FlatShader {
-  color4 Shade(const Fragment& f, const ShadeEnv& env) const { return Surface(f, env, *f.flat); }
-};
-
-struct GouraudShader {
-  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
-    LitColor lit;
-    lit.diffuse = color4(f.GouraudAt(0), f.GouraudAt(1), f.GouraudAt(2), f.GouraudAt(3));
-    lit.specular = color3(f.GouraudAt(5), f.GouraudAt(6), f.GouraudAt(7));
-    return Surface(f, env, lit);
-  }
-};
-
-struct PhongShader {
-  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
-    const FrameMaterial& m = *f.material;
-    if (m.lightmap != nullptr && env.textures) return Surface(f, env, LitColor{});
-    SurfaceColors colors = m.colors;
-    if (m.vertexDiffuse) colors.diffuse = f.Mix(&Varying::diffuse);
-    const LitColor lit = LightPoint(*env.rig, colors, f.Mix(&Varying::position),
-                                    f.Mix(&Varying::normal).Normalized());
-    return Surface(f, env, lit);
-  }
-};
-
-struct DepthShader {
-  color4 Shade(const Fragment& f, const ShadeEnv& env) const {
-    const float z = f.Mix(&Varying::position).z;
-    const float t = std::log(std::max(z, env.zNear) / env.zNear) / std::log(env.zFar / env.zNear);
-    const float g = std::clamp(1.0f - t, 0.0f, 1.0f);
-    return {g, g, g, 1.0f};
-  }
-};
-
-struct NormalsShader {
-  color4 Shade(const Fragment& f, const ShadeEnv&) const {
-    const point3 n = f.Mix(&Varying::normal).Normalized();
-    return color4(0.5f + 0.5f * n.x, 0.5f + 0.5f * n.y, 0.5f + 0.5f * n.z, 1.0f).Saturated();
-  }
-};
 
 }  // namespace gimbal::detail

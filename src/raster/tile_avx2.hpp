@@ -12,6 +12,8 @@
 #include <cstdint>
 
 #include "frame.hpp"
+#include "model_flat.hpp"
+#include "model_gouraud.hpp"
 #include "shaders.hpp"
 
 namespace gimbal::detail {
@@ -40,27 +42,31 @@ inline int GroupStart(int left, int right) {
   return std::min(left, kTileSize - 8 * ((right - left) / 8 + 1));
 }
 
-// The shaders with an eight-lane form.
-enum class Shader8 { Flat, Gouraud };
-
-// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] that the
-// visibility buffer `ids` gives triangle `id`, writing them to `color`; returns how many. Groups
-// start at gx0 (GroupStart or a multiple of 8) and stay inside the row; with `spans` (a large
-// triangle's), only those of each row's span, from a multiple of 8. For textured and
-// lightmapped materials: plain ones are drawn by DrawPlainAvx2 instead. `planes`: Gouraud's,
-// `flat`: flat shading's colour (each null otherwise).
-size_t ShadeTriangleAvx2(Shader8 shader, const TriSetup& t, uint32_t id, const FrameMaterial& m,
+// Shades the pixels of rows [y0, y1] and tile columns [gx0, gx1] that the visibility buffer
+// `ids` gives triangle `id`, writing them to `color`, with the model's eight-lane form
+// (Form8<Model>); returns how many. Groups start at gx0 (GroupStart or a multiple of 8) and stay
+// inside the row; with `spans` (a large triangle's), only those of each row's span, from a
+// multiple of 8. For textured and lightmapped materials: plain ones are drawn by DrawPlainAvx2
+// instead. The last argument is the triangle's record (the model's Record).
+size_t ShadeTriangleAvx2(FlatModel, const TriSetup& t, uint32_t id, const FrameMaterial& m,
                          const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
                          int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans,
-                         const GouraudPlanes* planes, const LitColor* flat);
+                         const LitColor* flat);
+size_t ShadeTriangleAvx2(GouraudModel, const TriSetup& t, uint32_t id, const FrameMaterial& m,
+                         const ShadeEnv& env, int gx0, int gx1, int y0, int y1, int tileX0,
+                         int tileY0, const uint32_t* ids, uint32_t* color, const RowSpans* spans,
+                         const GouraudPlanes* planes);
 
 // Draws a plain triangle (FrameMaterial::plain) in one pass, without the visibility buffer:
 // the covered pixels of [x0, x1] x [y0, y1] that pass the depth test take its depth and its
-// colour in `color`, the scalar reference's bytes (`planes`: Gouraud's, `flat`: flat shading's
-// colour). With `ids`, their ids become kNoTriangle: no triangle the shade pass draws owns
-// them any more. Returns how many pixels it drew.
-size_t DrawPlainAvx2(Shader8 shader, const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
+// colour in `color`, the model's Shade's bytes (Form8<Model>::Plain; the last argument is the
+// triangle's record). With `ids`, their ids become kNoTriangle: no triangle the shade pass draws
+// owns them any more. Returns how many pixels it drew.
+size_t DrawPlainAvx2(FlatModel, const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
                      int tileY0, float* depth, uint32_t* color, uint32_t* ids,
-                     const GouraudPlanes* planes, const LitColor* flat);
+                     const LitColor* flat);
+size_t DrawPlainAvx2(GouraudModel, const TriSetup& t, int x0, int x1, int y0, int y1, int tileX0,
+                     int tileY0, float* depth, uint32_t* color, uint32_t* ids,
+                     const GouraudPlanes* planes);
 
 }  // namespace gimbal::detail

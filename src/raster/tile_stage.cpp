@@ -1,23 +1,29 @@
-// Stage 3: each tile rasterized (depth and the visibility buffer) and shaded, with the scalar
-// reference, SSE2 or AVX2 kernels.
+// Stage 3: each tile rasterized (depth and the visibility buffer) and shaded by the frame's
+// shading model, with the scalar reference, SSE2 or AVX2 kernels.
 #include "pipeline.hpp"
 #include "raster_sse2.hpp"
 #include "shade_sse2.hpp"
 
 namespace gimbal {
 
-void Renderer::Impl::PrefetchTriangle(const Chunk& chunk, uint32_t local, bool gouraud) {
+// Always inlined: GCC finds a function that only prefetches free of side effects, and drops a
+// call to it that it did not inline (as it did for GouraudModel's, making the bunny's tiles 40 %
+// slower).
+template <class Model>
+__attribute__((always_inline)) inline void Renderer::Impl::PrefetchTriangle(const Chunk& chunk,
+                                                                            uint32_t local) {
   const char* tri = reinterpret_cast<const char*>(&chunk.tris[local]);
   static_assert(sizeof(TriSetup) == 128 && alignof(TriSetup) == 64);
   __builtin_prefetch(tri);
   __builtin_prefetch(tri + 64);
-  if (gouraud) {
-    const char* planes = reinterpret_cast<const char*>(&chunk.gouraud[local]);
-    __builtin_prefetch(planes);
-    __builtin_prefetch(planes + sizeof(detail::GouraudPlanes) - 1);
+  if constexpr (Model::kPrefetchRecord) {
+    const char* record = reinterpret_cast<const char*>(chunk.RecordOf<Model>(local));
+    __builtin_prefetch(record);
+    __builtin_prefetch(record + sizeof(typename Model::Record) - 1);
   }
 }
 
+template <class Model>
 bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& options,
                                 SimdLevel level) {
   WorkerScratch& s = scratch[size_t(worker)];
@@ -28,13 +34,10 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   uint16_t* cover = coverage != nullptr ? coverage->data() : nullptr;
   if (level != SimdLevel::Scalar && cover == nullptr)  // the SIMD shade pass writes over it
     std::memcpy(s.color.data(), clearColor.data(), sizeof(clearColor));
-  const bool plainHere = cover == nullptr && DrawsPlainInRaster(options, level);
-  const auto plainShader =
-      options.shading == Shading::Flat ? detail::Shader8::Flat : detail::Shader8::Gouraud;
+  const bool plainHere = cover == nullptr && DrawsPlainInRaster<Model>(level);
   bool deferred = false;  // a triangle left for the shade pass
   size_t large = 0;       // large triangles through RasterLargeAvx2 so far
   size_t drawn = 0;
-  const bool gouraud = options.shading == Shading::Gouraud;
   for (size_t c = 0; c < chunkCount; ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
@@ -44,24 +47,25 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       // the caches by now): fetch a few ahead, into the next chunk's bin near the end of this
       // one's (a tile's bins hold about a dozen triangles each).
       if (i + kPrefetch < bin.size()) {
-        PrefetchTriangle(chunk, bin[i + kPrefetch], gouraud);
+        PrefetchTriangle<Model>(chunk, bin[i + kPrefetch]);
       } else if (c + 1 < chunkCount) {
         const std::span<const uint32_t> next = chunks[c + 1].Bin(tile);
         if (i + kPrefetch - bin.size() < next.size())
-          PrefetchTriangle(chunks[c + 1], next[i + kPrefetch - bin.size()], gouraud);
+          PrefetchTriangle<Model>(chunks[c + 1], next[i + kPrefetch - bin.size()]);
       }
       const TriSetup& t = chunk.tris[local];
       const uint32_t id = (uint32_t(c) << 16) | local;
       const int x0 = std::max<int>(t.minX, tileX0), x1 = std::min<int>(t.maxX, tileX1);
       const int y0 = std::max<int>(t.minY, tileY0), y1 = std::min<int>(t.maxY, tileY1);
       const FrameMaterial& material = materials[size_t(t.material)];
-      if (plainHere && material.plain) {
-        // Only where an earlier triangle awaits the shade pass do its ids need clearing.
-        drawn += detail::DrawPlainAvx2(
-            plainShader, t, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(), s.color.data(),
-            deferred ? s.id.data() : nullptr, gouraud ? &chunk.gouraud[local] : nullptr,
-            options.shading == Shading::Flat ? &chunk.flat[local] : nullptr);
-        continue;
+      if constexpr (Model::kEightLanes) {
+        if (plainHere && material.plain) {
+          // Only where an earlier triangle awaits the shade pass do its ids need clearing.
+          drawn += detail::DrawPlainAvx2(Model{}, t, x0, x1, y0, y1, tileX0, tileY0, s.depth.data(),
+                                         s.color.data(), deferred ? s.id.data() : nullptr,
+                                         chunk.RecordOf<Model>(local));
+          continue;
+        }
       }
       if (!deferred) {  // the ids matter from the first triangle for the shade pass on
         static_assert(kNoTriangle == 0xFFFFFFFFu);
@@ -126,10 +130,9 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   return deferred;
 }
 
-template <class Shader>
+template <class Model>
 void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& options, Image& out,
                                ImageF* depth) {
-  const Shader shader;
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
@@ -157,12 +160,10 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
         const Chunk& chunk = chunks[id >> 16];
         const TriSetup& t = chunk.tris[id & 0xFFFFu];
         f.Begin(t, materials[size_t(t.material)]);
-        if constexpr (std::is_same_v<Shader, detail::GouraudShader>)
-          f.BeginGouraud(chunk.gouraud[id & 0xFFFFu]);
-        f.flat = options.shading == Shading::Flat ? &chunk.flat[id & 0xFFFFu] : nullptr;
+        Model::Begin(f, chunk.RecordOf<Model>(id & 0xFFFFu));
       }
       f.At(x, y);
-      dst[x] = Image::Pack(shader.Shade(f, env));
+      dst[x] = Image::Pack(Model::Shade(f, env));
       ++shaded;
     }
   }
@@ -172,16 +173,14 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
 // Triangle by triangle, in the order they were rasterized: every group of four pixels of the
 // triangle's box that the visibility buffer gives it is shaded across the lanes into the tile's
 // colour buffer, which starts as the background. Each pixel is shaded once, by its owner.
-template <class Shader>
+template <class Model>
 void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& options,
                                    SimdLevel level, bool deferred, Image& out, ImageF* depth) {
-  using Shader4 = typename detail::Simd<Shader>::type;
-  const Shader shader;
   WorkerScratch& s = scratch[size_t(worker)];
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
   const int tileY1 = std::min(tileY0 + kTileSize, options.height);
-  const bool plainDrawn = DrawsPlainInRaster(options, level);
+  const bool plainDrawn = DrawsPlainInRaster<Model>(level);
   detail::Fragment4 q;
   size_t shaded = 0;
   size_t large = 0;  // as RasterTile counts them
@@ -203,7 +202,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
       const TriSetup& t = chunk.tris[local];
       if (plainDrawn && materials[size_t(t.material)].plain) continue;  // drawn already
       const uint32_t id = (uint32_t(c) << 16) | local;
-      const LitColor* flat = options.shading == Shading::Flat ? &chunk.flat[local] : nullptr;
+      const auto* record = chunk.RecordOf<Model>(local);
       const __m128i id4 = _mm_set1_epi32(static_cast<int>(id));
       // Groups of four from a multiple of four in tile coordinates (the buffers are 64 wide).
       const int gx0 = (std::max<int>(t.minX, tileX0) - tileX0) & ~3;
@@ -214,18 +213,16 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
         if (large < kTileSpans) spans = &s.spans[large];
         ++large;
       }
-      if (level >= SimdLevel::AVX2 && !std::is_void_v<Shader4>) {
-        const auto kind = std::is_same_v<Shader, detail::FlatShader> ? detail::Shader8::Flat
-                                                                     : detail::Shader8::Gouraud;
-        // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
-        const int left = std::max<int>(t.minX, tileX0) - tileX0;
-        const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
-        const detail::GouraudPlanes* planes =
-            kind == detail::Shader8::Gouraud ? &chunk.gouraud[local] : nullptr;
-        shaded += detail::ShadeTriangleAvx2(kind, t, id, materials[size_t(t.material)], env, start,
-                                            gx1, y0, y1, tileX0, tileY0, s.id.data(),
-                                            s.color.data(), spans, planes, flat);
-        continue;
+      if constexpr (Model::kEightLanes) {
+        if (level >= SimdLevel::AVX2) {
+          // Small triangles from their box's left edge, as RasterSmallAvx2 groups them.
+          const int left = std::max<int>(t.minX, tileX0) - tileX0;
+          const int start = t.small ? detail::GroupStart(left, gx1) : left & ~7;
+          shaded += detail::ShadeTriangleAvx2(Model{}, t, id, materials[size_t(t.material)], env,
+                                              start, gx1, y0, y1, tileX0, tileY0, s.id.data(),
+                                              s.color.data(), spans, record);
+          continue;
+        }
       }
       bool begun = false;
       for (int y = y0; y <= y1; ++y) {
@@ -238,19 +235,17 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           if (active == 0) continue;
           if (!begun) {
             q.f.Begin(t, materials[size_t(t.material)]);
-            if constexpr (std::is_same_v<Shader, detail::GouraudShader>)
-              q.f.BeginGouraud(chunk.gouraud[local]);
-            q.f.flat = flat;
+            Model::Begin(q.f, record);
             begun = true;
           }
           q.At(tileX0 + gx, y);
           __m128i packed;
-          if constexpr (!std::is_void_v<Shader4>) {
-            packed = Shader4::Shade4(q, env, active);
+          if constexpr (Model::kFourLanes) {
+            packed = Model::Shade4(q, env, active);
           } else {
             alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
             for (int i = 0; i < 4; ++i)
-              if ((active & (1 << i)) != 0) lanes[i] = Image::Pack(shader.Shade(q.Lane(i), env));
+              if ((active & (1 << i)) != 0) lanes[i] = Image::Pack(Model::Shade(q.Lane(i), env));
             packed = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
           }
           __m128i* dst = reinterpret_cast<__m128i*>(s.color.data() + row + size_t(gx));
@@ -289,38 +284,24 @@ bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image
   return true;
 }
 
+template <class Model>
 void Renderer::Impl::TileStage(const RenderOptions& options, SimdLevel level, Image& out,
                                ImageF* depth) {
-  const int tiles = tilesX * tilesY;
-  auto run = [&](auto shader) {
-    using S = decltype(shader);
-    pool.Run(tiles, [&](int tile, int worker) {
-      if (FillEmptyTile(tile, options, out, depth)) return;
-      const bool deferred = RasterTile(tile, worker, options, level);
-      if (level == SimdLevel::Scalar) {
-        ShadeTile<S>(tile, worker, options, out, depth);
-      } else {
-        ShadeTileSimd<S>(tile, worker, options, level, deferred, out, depth);
-      }
-    });
-  };
-  switch (options.shading) {
-    case Shading::Flat:
-      run(detail::FlatShader{});
-      break;
-    case Shading::Gouraud:
-      run(detail::GouraudShader{});
-      break;
-    case Shading::Phong:
-      run(detail::PhongShader{});
-      break;
-    case Shading::Depth:
-      run(detail::DepthShader{});
-      break;
-    case Shading::Normals:
-      run(detail::NormalsShader{});
-      break;
-  }
+  pool.Run(tilesX * tilesY, [&](int tile, int worker) {
+    if (FillEmptyTile(tile, options, out, depth)) return;
+    const bool deferred = RasterTile<Model>(tile, worker, options, level);
+    if (level == SimdLevel::Scalar) {
+      ShadeTile<Model>(tile, worker, options, out, depth);
+    } else {
+      ShadeTileSimd<Model>(tile, worker, options, level, deferred, out, depth);
+    }
+  });
 }
+
+#define GIMBAL_INSTANTIATE(M)                                                                   \
+  template void Renderer::Impl::TileStage<M>(const RenderOptions&, SimdLevel, Image&, ImageF*); \
+  template bool Renderer::Impl::RasterTile<M>(int, int, const RenderOptions&, SimdLevel);
+GIMBAL_FOR_EACH_MODEL(GIMBAL_INSTANTIATE)
+#undef GIMBAL_INSTANTIATE
 
 }  // namespace gimbal

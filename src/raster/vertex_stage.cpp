@@ -1,12 +1,12 @@
-// Stage 1: every vertex to view space and clip space (the math core's batch kernels), with
-// Gouraud's lighting.
+// Stage 1: every vertex to view space and clip space (the math core's batch kernels), lit for
+// the models that light vertices (Model::LightVertex).
 #include "gimbal/math/batch.hpp"
 #include "pipeline.hpp"
 
 namespace gimbal {
 
+template <class Model>
 void Renderer::Impl::VertexStage(const RenderOptions& options) {
-  const bool gouraud = options.shading == Shading::Gouraud;
   pool.Run(static_cast<int>(vertexTasks.size()), [&](int task, int worker) {
     const VertexTask& t = vertexTasks[size_t(task)];
     const InstanceWork& w = instances[t.instance];
@@ -31,27 +31,15 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
       v.uv1 = hasUv1 ? mesh.uv1[src] : uv2{};
       v.diffuse = hasColors ? mesh.colors[src] : color4::White;
       v.specular = color3();
-      if (!gouraud) return;
-      const int32_t m =
-          w.soleMaterial != kMixed ? w.soleMaterial : vertexMaterial[w.vertexBase + src];
-      if (m < 0) return;
-      const FrameMaterial& fm = materials[size_t(m)];
-      if (fm.lightmap != nullptr && options.textures) return;
-      SurfaceColors colors = fm.colors;
-      if (hasColors) colors.diffuse = v.diffuse;  // D3DMCS_COLOR1, Direct3D's default
-      const LitColor lit = LightPoint(rig, colors, v.position, v.normal);
-      v.diffuse = lit.diffuse;
-      v.specular = lit.specular;
-      if (fm.texture == nullptr || !options.textures) {
-        // Untextured, the pixel is diffuse + specular: the sum interpolates as well as its
-        // terms, and a triangle with no specular left skips that interpolation.
-        v.diffuse = color4(v.diffuse.r + v.specular.r, v.diffuse.g + v.specular.g,
-                           v.diffuse.b + v.specular.b, v.diffuse.a);
-        v.specular = color3();
+      if constexpr (Model::kLitVertices) {
+        const int32_t m =
+            w.soleMaterial != kMixed ? w.soleMaterial : vertexMaterial[w.vertexBase + src];
+        if (m < 0) return;
+        Model::LightVertex(rig, materials[size_t(m)], options.textures, hasColors, v);
       }
     };
     Varying* out = varyings.data() + w.vertexBase + t.begin;
-    if (streaming && gouraud) {
+    if (streaming && Model::kLitVertices) {
       // Staged a block at a time, so that they are not streamed before their stores retire.
       constexpr size_t kBlock = 64;
       std::array<Varying, kBlock> block;
@@ -66,5 +54,9 @@ void Renderer::Impl::VertexStage(const RenderOptions& options) {
     }
   });
 }
+
+#define GIMBAL_INSTANTIATE(M) template void Renderer::Impl::VertexStage<M>(const RenderOptions&);
+GIMBAL_FOR_EACH_MODEL(GIMBAL_INSTANTIATE)
+#undef GIMBAL_INSTANTIATE
 
 }  // namespace gimbal
