@@ -39,7 +39,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.vertexDiffuse = false;  // set in the copy for meshes with vertex colours
     f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
     f.plain = !options.textures || (f.texture == nullptr && f.lightmap == nullptr);
-    f.emissiveBytes = Image::Pack(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
+    f.emissiveBytes = Image::PackRgba8(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
     materials[slots + i] = f;
     materials[slots + i].vertexDiffuse = true;
   }
@@ -142,7 +142,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     chunk.clippedTriangles = chunk.culled = 0;
   }
   for (WorkerScratch& w : scratch) w.shaded = 0;
-  clearColor.fill(Image::Pack(options.background));
+  clearColor.fill(Image::PackRgba8(options.background));
   clearDepth.fill(1.0f);
   guard = kGuardPixels / (0.5f * float(std::max(options.width, options.height))) - 1.0f;
 }

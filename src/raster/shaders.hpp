@@ -164,7 +164,9 @@ struct Fragment {
     return SampleTexel(tex, uv.u, uv.v, (g[0] - uv.u * dWdx) * inv, (g[2] - uv.v * dWdx) * inv,
                        (g[1] - uv.u * dWdy) * inv, (g[3] - uv.v * dWdy) * inv);
   }
-  color4 Sample(const Texture& tex, int set) const { return Image::Unpack(SampleBytes(tex, set)); }
+  color4 Sample(const Texture& tex, int set) const {
+    return Image::UnpackRgba8(SampleBytes(tex, set));
+  }
 };
 
 // A shading model's setup types when it has nothing to take from a triangle before clipping
@@ -182,9 +184,9 @@ __attribute__((always_inline)) inline color4 Surface(const Fragment& f, const Sh
                                                      const LitColor& lit) {
   const FrameMaterial& m = *f.material;
   if (Baked(m, env.textures)) {
-    // In bytes (ModulateTexels); Pack(Unpack(b)) gives b back.
+    // In bytes (ModulateTexels); PackRgba8(UnpackRgba8(b)) gives b back.
     const uint32_t c = m.texture != nullptr ? f.SampleBytes(*m.texture, 0) : 0xFFFFFFFFu;
-    return Image::Unpack(ModulateTexels(c, f.SampleBytes(*m.lightmap, 1), m.emissiveBytes));
+    return Image::UnpackRgba8(ModulateTexels(c, f.SampleBytes(*m.lightmap, 1), m.emissiveBytes));
   }
   if (m.texture != nullptr && env.textures) return Combine(lit, f.Sample(*m.texture, 0));
   return Combine(lit, color4::White);

@@ -137,7 +137,7 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
   const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
   const int tileX1 = std::min(tileX0 + kTileSize, options.width);
   const int tileY1 = std::min(tileY0 + kTileSize, options.height);
-  const uint32_t background = Image::Pack(options.background);
+  const uint32_t background = Image::PackRgba8(options.background);
   uint32_t lastId = kNoTriangle;
   detail::Fragment f{};
   size_t shaded = 0;
@@ -163,7 +163,7 @@ void Renderer::Impl::ShadeTile(int tile, int worker, const RenderOptions& option
         Model::Begin(f, chunk.RecordOf<Model>(id & 0xFFFFu));
       }
       f.At(x, y);
-      dst[x] = Image::Pack(Model::Shade(f, env));
+      dst[x] = Image::PackRgba8(Model::Shade(f, env));
       ++shaded;
     }
   }
@@ -245,7 +245,8 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
           } else {
             alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
             for (int i = 0; i < 4; ++i)
-              if ((active & (1 << i)) != 0) lanes[i] = Image::Pack(Model::Shade(q.Lane(i), env));
+              if ((active & (1 << i)) != 0)
+                lanes[i] = Image::PackRgba8(Model::Shade(q.Lane(i), env));
             packed = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
           }
           __m128i* dst = reinterpret_cast<__m128i*>(s.color.data() + row + size_t(gx));

@@ -25,7 +25,7 @@ int main() {
   Renderer renderer(options);
   Image image;
   renderer.Render(scene, MakeView(scene.cameras.front(), 32, 24), image);
-  if (image.At(16, 12) == Image::Pack(options.background)) {
+  if (image.At(16, 12) == Image::PackRgba8(options.background)) {
     std::puts("consumer: the cube was not drawn");
     return 1;
   }

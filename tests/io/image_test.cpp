@@ -16,12 +16,28 @@ std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("gimbal_image_test_" + name)).string();
 }
 
+// The image's RGBA8 and the seed's D3DCOLOR (MakeDWord) are two layouts of one colour: the same
+// four bytes, R, G, B, A in memory for the image, B, G, R, A for D3DCOLOR.
+TEST(Image, PixelsAreRgbaBytesWhereMakeDWordIsArgb) {
+  const color4 c(10 / 255.0f, 20 / 255.0f, 30 / 255.0f, 40 / 255.0f);
+  const uint32_t rgba = Image::PackRgba8(c), argb = c.MakeDWord();
+  unsigned char bytes[4];
+  std::memcpy(bytes, &rgba, 4);
+  EXPECT_EQ(bytes[0], 10);
+  EXPECT_EQ(bytes[1], 20);
+  EXPECT_EQ(bytes[2], 30);
+  EXPECT_EQ(bytes[3], 40);
+  EXPECT_EQ(argb, 0x280A141Eu);
+  EXPECT_EQ(rgba, 0x281E140Au);
+  EXPECT_EQ(Image::UnpackRgba8(rgba).MakeDWord(), argb);
+}
+
 TEST(Image, PackIsRgbaByteOrderWithRounding) {
-  EXPECT_EQ(Image::Pack({1.0f, 0.0f, 0.0f, 1.0f}), 0xFF0000FFu);
-  EXPECT_EQ(Image::Pack({0.0f, 0.5f, 0.0f, 0.0f}), 0x00008000u);
-  EXPECT_EQ(Image::Pack({2.0f, -1.0f, 0.0f, 1.0f}), 0xFF0000FFu);  // saturated
-  EXPECT_TRUE(ApproxEqual(Image::Unpack(0x80FF4000u), color4(0.0f, 64 / 255.0f, 1.0f, 128 / 255.0f),
-                          1e-6f));
+  EXPECT_EQ(Image::PackRgba8({1.0f, 0.0f, 0.0f, 1.0f}), 0xFF0000FFu);
+  EXPECT_EQ(Image::PackRgba8({0.0f, 0.5f, 0.0f, 0.0f}), 0x00008000u);
+  EXPECT_EQ(Image::PackRgba8({2.0f, -1.0f, 0.0f, 1.0f}), 0xFF0000FFu);  // saturated
+  EXPECT_TRUE(ApproxEqual(Image::UnpackRgba8(0x80FF4000u),
+                          color4(0.0f, 64 / 255.0f, 1.0f, 128 / 255.0f), 1e-6f));
 }
 
 TEST(Image, PngRoundTripsThroughTheDecoder) {

@@ -320,7 +320,7 @@ TEST(OsmesaPeer, Culling) {
     r.Draw(v);
     return r.Read().At(kW / 2, kH / 2);
   };
-  const uint32_t red = Image::Pack(color4::Red), bg = Image::Pack(kBackground);
+  const uint32_t red = Image::PackRgba8(color4::Red), bg = Image::PackRgba8(kBackground);
   EXPECT_EQ(centre(back, MesaView::Cull::CCW), bg);
   EXPECT_EQ(centre(back, MesaView::Cull::None), red);
   EXPECT_EQ(centre(back, MesaView::Cull::CW), red);
@@ -354,8 +354,8 @@ TEST(OsmesaPeer, TextureTexelsInTheRightCorners) {
   Texture t;
   t.levels.push_back({2,
                       2,
-                      {Image::Pack(color4::Red), Image::Pack(color4::Green),
-                       Image::Pack(color4::Blue), Image::Pack(color4::White)}});
+                      {Image::PackRgba8(color4::Red), Image::PackRgba8(color4::Green),
+                       Image::PackRgba8(color4::Blue), Image::PackRgba8(color4::White)}});
   t.BuildMips();
   t.wrapU = t.wrapV = WrapMode::Clamp;
   scene.textures.push_back(t);
@@ -381,8 +381,8 @@ TEST(OsmesaPeer, TextureTexelsInTheRightCorners) {
 TEST(OsmesaPeer, LightmapModulatesTheDiffuseTexture) {
   Scene scene;
   Texture diffuse, lightmap;
-  diffuse.levels.push_back({1, 1, {Image::Pack(color4(0.8f, 0.6f, 1.0f, 1.0f))}});
-  lightmap.levels.push_back({1, 1, {Image::Pack(color4(0.5f, 1.0f, 0.25f, 1.0f))}});
+  diffuse.levels.push_back({1, 1, {Image::PackRgba8(color4(0.8f, 0.6f, 1.0f, 1.0f))}});
+  lightmap.levels.push_back({1, 1, {Image::PackRgba8(color4(0.5f, 1.0f, 0.25f, 1.0f))}});
   scene.textures = {diffuse, lightmap};
   Material m;
   m.diffuse = color4::Black;  // ignored: lighting is off for lightmapped materials
@@ -394,8 +394,8 @@ TEST(OsmesaPeer, LightmapModulatesTheDiffuseTexture) {
   r.Upload(scene);
   r.SetLights({}, color4::Black);
   r.Draw(ViewFrom({0, 0, 0}, {0, 0, 1}));
-  const Rgb texel = Channels(Image::Pack(color4(0.8f, 0.6f, 1.0f, 1.0f)));
-  const Rgb light = Channels(Image::Pack(color4(0.5f, 1.0f, 0.25f, 1.0f)));
+  const Rgb texel = Channels(Image::PackRgba8(color4(0.8f, 0.6f, 1.0f, 1.0f)));
+  const Rgb light = Channels(Image::PackRgba8(color4(0.5f, 1.0f, 0.25f, 1.0f)));
   ExpectPixel(
       r.Read(), kW / 2, kH / 2,
       {texel.r * light.r / 65025.0, texel.g * light.g / 65025.0, texel.b * light.b / 65025.0});

@@ -111,7 +111,7 @@ void ExpectFourLanesGiveTheReferenceBytes(const Setting& s, const FrameMaterial&
           f.Begin(t, m);
           Model::Begin(f, &record);
           f.At(x + i, y);
-          ASSERT_EQ(lanes[i], Image::Pack(Model::Shade(f, s.env)))
+          ASSERT_EQ(lanes[i], Image::PackRgba8(Model::Shade(f, s.env)))
               << "pixel " << x + i << ", " << y;
           ++covered;
         }

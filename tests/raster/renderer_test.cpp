@@ -496,7 +496,7 @@ TEST(Renderer, CameraInsideABoxSeesWallsEverywhere) {
     o.background = color4(1, 0, 1, 1);
     Image img;
     Renderer(o).Render(s, MakeView(c, kW, kH), img);
-    const uint32_t magenta = Image::Pack(o.background);
+    const uint32_t magenta = Image::PackRgba8(o.background);
     for (const uint32_t p : img.pixels) ASSERT_NE(p, magenta) << "a leak, camera " << i;
   }
 }
@@ -517,7 +517,7 @@ TEST(Renderer, FloorCrossingTheNearPlaneIsClippedNotLost) {
   Renderer renderer(o);
   renderer.Render(s, MakeView(FrontCamera(), kW, kH), img, nullptr, &stats);
   EXPECT_GT(stats.trianglesClipped, 0u);
-  const uint32_t magenta = Image::Pack(o.background);
+  const uint32_t magenta = Image::PackRgba8(o.background);
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       if (y < kH / 2) {

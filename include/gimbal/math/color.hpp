@@ -95,7 +95,8 @@ struct color4 {
   constexpr color4& Saturate() { return *this = Saturated(); }
 
   // Packs as D3DCOLOR: A8R8G8B8, (a << 24) | (r << 16) | (g << 8) | b. Channels are saturated
-  // first and rounded to nearest (as D3DXCOLOR's DWORD conversion does).
+  // first and rounded to nearest (as D3DXCOLOR's DWORD conversion does). Images keep their
+  // pixels in the other layout, RGBA8 bytes (Image::PackRgba8).
   uint32_t MakeDWord() const;
   // The reverse: each 8-bit channel / 255.
   static color4 FromDWord(uint32_t argb);

@@ -10,10 +10,11 @@
 
 namespace gimbal {
 
-// 8-bit RGBA, row-major from the top row; bytes R, G, B, A in memory.
+// 8-bit RGBA, row-major from the top row; bytes R, G, B, A in memory. This is not the layout of
+// color4::MakeDWord, the seed's D3DCOLOR (A8R8G8B8, 0xAARRGGBB): the names say which is which.
 struct Image {
   int width = 0, height = 0;
-  std::vector<uint32_t> pixels;  // 0xAABBGGRR
+  std::vector<uint32_t> pixels;  // RGBA8: 0xAABBGGRR read as a number on x86
 
   Image() = default;
   Image(int w, int h, uint32_t fill = 0xFF000000u);
@@ -21,11 +22,11 @@ struct Image {
   uint32_t At(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
   // Packs a colour (saturated, rounded) into the byte order above. Inline: the rasterizer calls
   // both per pixel.
-  static uint32_t Pack(const color4& c) {
+  static uint32_t PackRgba8(const color4& c) {
     auto byte = [](float v) { return uint32_t(Saturate(v) * 255.0f + 0.5f); };
     return byte(c.r) | (byte(c.g) << 8) | (byte(c.b) << 16) | (byte(c.a) << 24);
   }
-  static color4 Unpack(uint32_t rgba) {
+  static color4 UnpackRgba8(uint32_t rgba) {
     auto channel = [&](int i) { return float((rgba >> (8 * i)) & 0xFFu) * (1.0f / 255.0f); };
     return {channel(0), channel(1), channel(2), channel(3)};
   }
