@@ -24,7 +24,8 @@ void ScalarPointsH(const point3* in, point4* out, size_t n, const matrix4& m) {
 }
 
 void ScalarNormals(const point3* in, point3* out, size_t n, const matrix4& m) {
-  for (size_t i = 0; i < n; ++i) out[i] = TransformNormal(in[i], normalMatrix::AsIs(m));
+  const normalMatrix nm = normalMatrix::AsIs(m);
+  for (size_t i = 0; i < n; ++i) out[i] = TransformNormal(in[i], nm);
 }
 
 }  // namespace
@@ -63,9 +64,8 @@ template <bool kNormalize>
 void Sse2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
   size_t i = 0;
-  auto scalar = [&](size_t k) {
-    out[k] = kNormalize ? TransformNormal(in[k], normalMatrix::AsIs(mat)) : in[k] * mat;
-  };
+  const normalMatrix nm = normalMatrix::AsIs(mat);
+  auto scalar = [&](size_t k) { out[k] = kNormalize ? TransformNormal(in[k], nm) : in[k] * mat; };
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 16 != 0; ++i) scalar(i);
 

@@ -44,10 +44,11 @@ GIMBAL_AVX2 inline __m256 Load2x128(const float* lo, const float* hi) {
 template <bool kNormalize>
 GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
+  const normalMatrix nm = normalMatrix::AsIs(mat);
   size_t i = 0;
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 32 != 0; ++i)
-      out[i] = kNormalize ? TransformNormal(in[i], normalMatrix::AsIs(mat)) : in[i] * mat;
+      out[i] = kNormalize ? TransformNormal(in[i], nm) : in[i] * mat;
 
   const __m256 m11 = _mm256_set1_ps(mat._11), m12 = _mm256_set1_ps(mat._12),
                m13 = _mm256_set1_ps(mat._13);
@@ -76,7 +77,7 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
       const __m256 inRange =
           _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
       if (_mm256_movemask_ps(inRange) != 0xFF) {
-        for (size_t k = i; k < i + 8; ++k) out[k] = TransformNormal(in[k], normalMatrix::AsIs(mat));
+        for (size_t k = i; k < i + 8; ++k) out[k] = TransformNormal(in[k], nm);
         continue;
       }
       // rsqrt plus one Newton step (~23 bits) instead of sqrt and divide: this path is
@@ -110,8 +111,7 @@ GIMBAL_AVX2 void Avx2Packed(const point3* in, point3* out, size_t n, const matri
     }
   }
   if (stream) _mm_sfence();
-  for (; i < n; ++i)
-    out[i] = kNormalize ? TransformNormal(in[i], normalMatrix::AsIs(mat)) : in[i] * mat;
+  for (; i < n; ++i) out[i] = kNormalize ? TransformNormal(in[i], nm) : in[i] * mat;
 }
 
 GIMBAL_AVX2 void Avx2Points(const point3* in, point3* out, size_t n, const matrix4& m) {

@@ -54,10 +54,11 @@ GIMBAL_AVX512 inline __m512i Index(const std::array<int32_t, 16>& a) {
 
 GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const matrix4& mat) {
   const bool stream = n * sizeof(point3) >= kStreamingStoreBytes;
+  const normalMatrix nm = normalMatrix::AsIs(mat);
   size_t i = 0;
   if (stream)
     for (; i < n && reinterpret_cast<uintptr_t>(out + i) % 64 != 0; ++i)
-      out[i] = TransformNormal(in[i], normalMatrix::AsIs(mat));
+      out[i] = TransformNormal(in[i], nm);
 
   __m512i g1[3], g2[3], s1[3], s2[3];
   for (int k = 0; k < 3; ++k) {
@@ -91,7 +92,7 @@ GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const 
     const __mmask16 inRange =
         _mm512_cmp_ps_mask(len2, lo, _CMP_GE_OQ) & _mm512_cmp_ps_mask(len2, hi, _CMP_LE_OQ);
     if (inRange != 0xFFFF) {
-      for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], normalMatrix::AsIs(mat));
+      for (size_t k = i; k < i + 16; ++k) out[k] = TransformNormal(in[k], nm);
       continue;
     }
     // rsqrt14 plus one Newton step (~28 bits).
@@ -112,7 +113,7 @@ GIMBAL_AVX512 void Avx512Normals(const point3* in, point3* out, size_t n, const 
     }
   }
   if (stream) _mm_sfence();
-  for (; i < n; ++i) out[i] = TransformNormal(in[i], normalMatrix::AsIs(mat));
+  for (; i < n; ++i) out[i] = TransformNormal(in[i], nm);
 }
 
 }  // namespace

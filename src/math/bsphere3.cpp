@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "finite_t.hpp"
+
 namespace gimbal {
 namespace {
 
@@ -194,20 +196,8 @@ std::optional<float> bSphere3::IntersectRay(const ray3& r) const {
   return std::nullopt;
 }
 
-namespace {
-
-// IntersectRay's t when a record can hold it: a crossing beyond float's range (from a tiny
-// direction) is no hit.
-std::optional<float> FiniteHit(const ray3& r, const bSphere3& s) {
-  const std::optional<float> t = s.IntersectRay(r);
-  if (t && !std::isfinite(*t)) return std::nullopt;
-  return t;
-}
-
-}  // namespace
-
 std::optional<hit3> Intersect(const ray3& r, const bSphere3& s) {
-  const std::optional<float> t = FiniteHit(r, s);
+  const std::optional<float> t = detail::FiniteT(s.IntersectRay(r));
   if (!t) return std::nullopt;
   hit3 h;
   h.t = *t;
@@ -215,6 +205,8 @@ std::optional<hit3> Intersect(const ray3& r, const bSphere3& s) {
   return h;
 }
 
-bool IntersectP(const ray3& r, const bSphere3& s) { return FiniteHit(r, s).has_value(); }
+bool IntersectP(const ray3& r, const bSphere3& s) {
+  return detail::FiniteT(s.IntersectRay(r)).has_value();
+}
 
 }  // namespace gimbal

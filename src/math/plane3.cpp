@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "finite_t.hpp"
+
 namespace gimbal {
 
 const char* ToString(PlaneSide side) {
@@ -74,20 +76,8 @@ std::optional<float> plane3::IntersectRay(const ray3& r) const {
   return t;
 }
 
-namespace {
-
-// IntersectRay's t when a record can hold it: a crossing beyond float's range (a tiny direction
-// nearly parallel to the plane) is no hit.
-std::optional<float> FiniteHit(const ray3& r, const plane3& p) {
-  const std::optional<float> t = p.IntersectRay(r);
-  if (t && !std::isfinite(*t)) return std::nullopt;
-  return t;
-}
-
-}  // namespace
-
 std::optional<hit3> Intersect(const ray3& r, const plane3& p) {
-  const std::optional<float> t = FiniteHit(r, p);
+  const std::optional<float> t = detail::FiniteT(p.IntersectRay(r));
   if (!t) return std::nullopt;
   hit3 h;
   h.t = *t;
@@ -95,7 +85,9 @@ std::optional<hit3> Intersect(const ray3& r, const plane3& p) {
   return h;
 }
 
-bool IntersectP(const ray3& r, const plane3& p) { return FiniteHit(r, p).has_value(); }
+bool IntersectP(const ray3& r, const plane3& p) {
+  return detail::FiniteT(p.IntersectRay(r)).has_value();
+}
 
 PlaneSide plane3::Split(std::span<const point3> polygon, std::vector<point3>& front,
                         std::vector<point3>& back, float epsilon) const {
