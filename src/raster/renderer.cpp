@@ -8,11 +8,18 @@
 
 namespace gimbal {
 
-Renderer::Renderer(const RenderOptions& options) : options_(options) {
+namespace {
+
+// The frame state for `options`, with its threads (0: the available cores).
+std::unique_ptr<Renderer::Impl> MakeImpl(const RenderOptions& options) {
   GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
                options.height <= kMaxSide);
-  impl_ = std::make_unique<Impl>(options.threads > 0 ? options.threads : AvailableCores());
+  return std::make_unique<Renderer::Impl>(options.threads > 0 ? options.threads : AvailableCores());
 }
+
+}  // namespace
+
+Renderer::Renderer(const RenderOptions& options) : options_(options), impl_(MakeImpl(options)) {}
 
 Renderer::~Renderer() = default;
 
@@ -68,9 +75,8 @@ void Renderer::Render(const Scene& scene, const View& view, std::span<const Ligh
 
 std::vector<uint16_t> detail::CountCoverage(const RenderOptions& options, const Scene& scene,
                                             const View& view) {
-  GIMBAL_CHECK(options.width > 0 && options.height > 0 && options.width <= kMaxSide &&
-               options.height <= kMaxSide);
-  Renderer::Impl im(options.threads > 0 ? options.threads : AvailableCores());
+  const std::unique_ptr<Renderer::Impl> impl = MakeImpl(options);
+  Renderer::Impl& im = *impl;
   std::vector<uint16_t> counts(size_t(options.width) * size_t(options.height), 0);
   detail::WithModel(options.shading, [&](auto model) {
     using Model = decltype(model);
