@@ -8,6 +8,14 @@
 
 namespace gimbal::detail {
 
+// Whether another of the pool's threads (`others`, -1 where not known) is on CPU `mine`.
+inline bool SharesCpu(int mine, std::span<const int> others) {
+  if (mine < 0) return false;
+  for (const int c : others)
+    if (c == mine) return true;
+  return false;
+}
+
 // The CPUs of `allowed` that none of the pool's threads is on: `mine` (the moving thread's) and
 // `others` (-1 where not known). Empty when every allowed CPU has one of them, and when no
 // other thread shares `mine` (then there is nothing to gain by moving).

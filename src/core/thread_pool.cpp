@@ -63,9 +63,7 @@ const CurrentTask* Enclosing(const ThreadPool* pool) {
 cpu_set_t detail::FreeCpus(const cpu_set_t& allowed, int mine, std::span<const int> others) {
   cpu_set_t free;
   CPU_ZERO(&free);
-  bool shared = false;
-  for (const int c : others) shared |= c == mine;
-  if (!shared || mine < 0) return free;
+  if (!SharesCpu(mine, others)) return free;
   free = allowed;
   if (mine < CPU_SETSIZE) CPU_CLR(mine, &free);
   for (const int c : others)
@@ -199,20 +197,18 @@ thread_local Clock::time_point tNextMove;
 void ThreadPool::MoveOffSharedCpu(int worker) {
   const int mine = sched_getcpu();
   cpus_[size_t(worker)].store(mine, std::memory_order_relaxed);
-  const auto now = Clock::now();
-  if (mine < 0 || now < tNextMove) return;
   int others[kMaxKnownCpus];
   const int n = std::min(Size(), kMaxKnownCpus);
-  bool shared = false;
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < n; ++k)
     others[k] = k == worker ? -1 : cpus_[size_t(k)].load(std::memory_order_relaxed);
-    shared |= others[k] == mine;
-  }
-  if (!shared) return;  // the common case: no system call
+  const std::span<const int> known(others, size_t(n));
+  if (!detail::SharesCpu(mine, known)) return;  // the common case: no clock, no system call
+  const auto now = Clock::now();
+  if (now < tNextMove) return;
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
   if (sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return;
-  cpu_set_t target = detail::FreeCpus(allowed, mine, std::span<const int>(others, size_t(n)));
+  cpu_set_t target = detail::FreeCpus(allowed, mine, known);
   if (CPU_COUNT(&target) == 0) return;
   tNextMove = now + kMoveInterval;
   const int moved = detail::MoveWithin(target, allowed);
