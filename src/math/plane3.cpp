@@ -2,6 +2,7 @@
 #include "gimbal/math/plane3.hpp"
 
 #include <cmath>
+#include <tuple>
 
 #include "finite_t.hpp"
 
@@ -118,7 +119,10 @@ PlaneSide plane3::Split(std::span<const point3> polygon, std::vector<point3>& fr
     // A new vertex only where the edge crosses from strictly one side to strictly the other.
     if ((sa == PlaneSide::Front && sb == PlaneSide::Back) ||
         (sa == PlaneSide::Back && sb == PlaneSide::Front)) {
-      const point3 p = Lerp(a, b, da / (da - db));
+      // Computed from the lexicographically smaller end, so that the two polygons sharing this
+      // edge (walking it in opposite directions) get the same bits: no crack along a split.
+      const bool flip = std::tie(b.x, b.y, b.z) < std::tie(a.x, a.y, a.z);
+      const point3 p = flip ? Lerp(b, a, db / (db - da)) : Lerp(a, b, da / (da - db));
       front.push_back(p);
       back.push_back(p);
     }

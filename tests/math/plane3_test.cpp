@@ -377,6 +377,41 @@ TEST(Plane3, SplitThroughVerticesPutsThemInBothParts) {
   }
 }
 
+TEST(Plane3, SplitSharedEdgeGivesBothPolygonsTheSamePoint) {
+  // Two triangles sharing the edge p-q walk it in opposite directions; a cut across it must
+  // give both the same new vertex, bit for bit, or the pieces crack apart along the edge.
+  Rng rng(77);
+  int differentIfNaive = 0;
+  for (int iter = 0; iter < 2000; ++iter) {
+    const point3 p = rng.Point(10.0f), q = rng.Point(10.0f);
+    const point3 r = rng.Point(10.0f), s = rng.Point(10.0f);
+    const point3 mid = Lerp(p, q, 0.3f + 0.4f * float(iter % 7) / 7.0f);
+    const plane3 cut = plane3::FromPointNormal(mid, (q - p) + rng.Point(1.0f));
+    if (cut.Classify(p) == cut.Classify(q) || cut.Classify(p) == PlaneSide::Coplanar ||
+        cut.Classify(q) == PlaneSide::Coplanar)
+      continue;
+    const std::vector<point3> one = {p, q, r}, two = {q, p, s};
+    std::vector<point3> f1, b1, f2, b2;
+    cut.Split(one, f1, b1);
+    cut.Split(two, f2, b2);
+    // The point on p-q is in both parts of both triangles; find it in the first's front part.
+    std::vector<point3> onEdge1, onEdge2;
+    for (const point3& v : f1)
+      if (Contains(b1, v) && v != p && v != q) onEdge1.push_back(v);
+    for (const point3& v : f2)
+      if (Contains(b2, v) && v != p && v != q) onEdge2.push_back(v);
+    // Each triangle has one or two new vertices; exactly one of them lies on p-q, and it is
+    // the same point in both.
+    int shared = 0;
+    for (const point3& v : onEdge1) shared += Contains(onEdge2, v);
+    EXPECT_GE(shared, 1) << "iter " << iter;
+    const float da = cut.Distance(p), db = cut.Distance(q);
+    differentIfNaive += Lerp(p, q, da / (da - db)) != Lerp(q, p, db / (db - da));
+  }
+  // The test would catch a direction-dependent split: the two directions often round apart.
+  EXPECT_GT(differentIfNaive, 50);
+}
+
 TEST(Plane3, SplitCoplanarPolygonFollowsItsWinding) {
   // Clockwise seen from -z: its winding normal is -z.
   const std::vector<point3> tri = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}};

@@ -53,7 +53,9 @@ struct plane3 {
   // Splits convex `polygon` into the part in front and the part behind. Vertices within
   // `epsilon` of the plane go to both parts. A coplanar polygon goes whole to the side its own
   // winding normal faces. Returns the polygon's classification; the outputs are overwritten
-  // (an empty part is cleared), so their capacity can be reused across calls.
+  // (an empty part is cleared), so their capacity can be reused across calls. A new vertex on
+  // an edge is computed the same, to the bit, whichever way the edge is walked: two polygons
+  // sharing an edge share its split point.
   PlaneSide Split(std::span<const point3> polygon, std::vector<point3>& front,
                   std::vector<point3>& back, float epsilon = kEpsilon) const;
 };
