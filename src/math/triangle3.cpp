@@ -2,6 +2,7 @@
 // description.
 #include "gimbal/math/triangle3.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -144,6 +145,42 @@ std::optional<hit3> Intersect(const ray3& r, const WatertightRay& w, const trian
 
 bool IntersectP(const ray3& r, const WatertightRay& w, const triangle3& tri) {
   return Test<false>(r, w, tri, nullptr);
+}
+
+point3 ClosestPoint(const triangle3& tri, const point3& p) {
+  const point3 ab = tri.b - tri.a, ac = tri.c - tri.a, ap = p - tri.a;
+  const float d1 = ab * ap, d2 = ac * ap;
+  if (d1 <= 0.0f && d2 <= 0.0f) return tri.a;  // corner a
+  const point3 bp = p - tri.b;
+  const float d3 = ab * bp, d4 = ac * bp;
+  if (d3 >= 0.0f && d4 <= d3) return tri.b;  // corner b
+  const point3 cp = p - tri.c;
+  const float d5 = ab * cp, d6 = ac * cp;
+  if (d6 >= 0.0f && d5 <= d6) return tri.c;  // corner c
+  // Edge regions: the barycentric weight opposite the edge is <= 0 and p projects inside it.
+  // A denominator of 0 (a zero-length edge) cannot reach these tests: its corner won above.
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return tri.a + ab * (d1 / (d1 - d3));
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return tri.a + ac * (d2 / (d2 - d6));
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0.0f && d4 - d3 >= 0.0f && d5 - d6 >= 0.0f)
+    return tri.b + (tri.c - tri.b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const float sum = va + vb + vc;
+  if (!(sum > 0.0f) || !std::isfinite(sum)) {
+    // Collinear or overflowing: the nearest of the three edges' nearest points.
+    auto onSegment = [&](const point3& s0, const point3& s1) {
+      const point3 e = s1 - s0;
+      const float len2 = e.MagSquared();
+      const float t = len2 > 0.0f ? std::clamp(((p - s0) * e) / len2, 0.0f, 1.0f) : 0.0f;
+      return s0 + e * t;
+    };
+    point3 best = onSegment(tri.a, tri.b);
+    for (const point3& q : {onSegment(tri.b, tri.c), onSegment(tri.c, tri.a)})
+      if ((q - p).MagSquared() < (best - p).MagSquared()) best = q;
+    return best;
+  }
+  return tri.a + ab * (vb / sum) + ac * (vc / sum);  // the face
 }
 
 }  // namespace gimbal

@@ -2,6 +2,7 @@
 // random rays and triangles (fixed seeds); the watertightness promise on closed meshes and fans,
 // with rays through shared vertices and shared edges; the double-precision fallback deciding
 // the side of an edge exactly; range ends, degenerate triangles and directions, no NaN.
+// ClosestPoint against a double-precision nearest point over random and degenerate triangles.
 #include "gimbal/math/triangle3.hpp"
 
 #include <gtest/gtest.h>
@@ -616,6 +617,59 @@ TEST(Triangle3, DegenerateInputGivesNoNaN) {
         for (float t1 : {kInf, 1.0f})
           for (const triangle3& tri : tris) hits += Query(ray3(o, d, t0, t1), tri).has_value();
   EXPECT_GT(hits, 10);
+}
+
+// The nearest point in double: the plane's foot when it falls inside, else the nearest of the
+// three edges' nearest points.
+double ReferenceDistance(const triangle3& tri, const point3& pf) {
+  using V = std::array<double, 3>;
+  auto v = [](const point3& q) { return V{q.x, q.y, q.z}; };
+  auto sub = [](V a, V b) { return V{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](V a, V b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto cross = [](V a, V b) {
+    return V{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  const V a = v(tri.a), b = v(tri.b), c = v(tri.c), p = v(pf);
+  auto segment = [&](V s0, V s1) {
+    const V e = sub(s1, s0);
+    const double len2 = dot(e, e);
+    const double t = len2 > 0 ? std::clamp(dot(sub(p, s0), e) / len2, 0.0, 1.0) : 0.0;
+    const V q{s0[0] + e[0] * t, s0[1] + e[1] * t, s0[2] + e[2] * t};
+    return std::sqrt(dot(sub(p, q), sub(p, q)));
+  };
+  double best = std::min({segment(a, b), segment(b, c), segment(c, a)});
+  const V n = cross(sub(b, a), sub(c, a));
+  const double n2 = dot(n, n);
+  if (n2 > 0) {
+    const double h = dot(sub(p, a), n) / n2;
+    const V f{p[0] - n[0] * h, p[1] - n[1] * h, p[2] - n[2] * h};
+    const bool inside = dot(cross(sub(b, a), sub(f, a)), n) >= 0 &&
+                        dot(cross(sub(c, b), sub(f, b)), n) >= 0 &&
+                        dot(cross(sub(a, c), sub(f, c)), n) >= 0;
+    if (inside) best = std::min(best, std::abs(h) * std::sqrt(n2));
+  }
+  return best;
+}
+
+TEST(Triangle3, ClosestPointAgreesWithDoubleReference) {
+  test::Rng rng(404);
+  for (int iter = 0; iter < 20000; ++iter) {
+    triangle3 tri(rng.Point(), rng.Point(), rng.Point());
+    if (iter % 10 == 1) tri.c = tri.a + (tri.b - tri.a) * 0.25f;  // collinear
+    if (iter % 10 == 2) tri.c = tri.b;                            // repeated vertex
+    if (iter % 10 == 3) tri.b = tri.c = tri.a;                    // a point
+    const point3 p =
+        iter % 10 == 4 ? (tri.a + tri.b + tri.c) / 3.0f + tri.Normal() * 0.01f : rng.Point(20.0f);
+    const point3 q = ClosestPoint(tri, p);
+    ASSERT_TRUE(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) << iter;
+    const double ref = ReferenceDistance(tri, p);
+    ASSERT_NEAR((q - p).Mag(), ref, 1e-4 * (1.0 + ref)) << "iter " << iter;
+    // q lies on the triangle: no farther from it than rounding.
+    ASSERT_LT(ReferenceDistance(tri, q), 1e-4) << "iter " << iter;
+  }
+  // Far away (coordinates of 1e6): still finite and on the triangle's corner.
+  const triangle3 big({1e6f, 0, 0}, {1e6f, 1, 0}, {1e6f, 0, 1});
+  EXPECT_EQ(ClosestPoint(big, {-1e6f, -5, -5}), big.a);
 }
 
 }  // namespace

@@ -59,6 +59,11 @@ struct WatertightRay {
 std::optional<hit3> Intersect(const ray3& r, const WatertightRay& w, const triangle3& tri);
 bool IntersectP(const ray3& r, const WatertightRay& w, const triangle3& tri);
 
+// The point of the triangle (its inside, edges and corners) nearest to p, found by the Voronoi
+// region of p: a corner, an edge or the face. Degenerate triangles (collinear or repeated
+// vertices) give the nearest point of their edges; never NaN for finite input.
+point3 ClosestPoint(const triangle3& tri, const point3& p);
+
 // The same, computing WatertightRay(r) on each call.
 inline std::optional<hit3> Intersect(const ray3& r, const triangle3& tri) {
   return Intersect(r, WatertightRay(r), tri);
