@@ -78,6 +78,10 @@ gimbal_module(scene SOURCES
   scene/primitives.cpp
   scene/teapot.cpp
   scene/builtin.cpp)
+# bsp: polygon BSP trees and their queries.
+gimbal_module(bsp SOURCES
+  bsp/build.cpp
+  bsp/query.cpp)
 # shade: what every renderer shares (lighting, texture sampling, the view, images).
 gimbal_module(shade SOURCES
   shade/image.cpp

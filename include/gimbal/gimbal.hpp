@@ -1,6 +1,7 @@
 // gimbal: the foundations of 3D graphics on the CPU. One include for the whole library.
 #pragma once
 
+#include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/core/cpu.hpp"
 #include "gimbal/core/thread_pool.hpp"
