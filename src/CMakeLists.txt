@@ -82,6 +82,10 @@ gimbal_module(scene SOURCES
 gimbal_module(bsp SOURCES
   bsp/build.cpp
   bsp/query.cpp)
+# collide: collision tests between shapes.
+gimbal_module(collide SOURCES
+  # sphere against shapes
+  collide/primitives.cpp)
 # shade: what every renderer shares (lighting, texture sampling, the view, images).
 gimbal_module(shade SOURCES
   shade/image.cpp
