@@ -82,10 +82,11 @@ gimbal_module(scene SOURCES
 gimbal_module(bsp SOURCES
   bsp/build.cpp
   bsp/query.cpp)
-# collide: collision tests between shapes.
+# collide: collision tests between shapes and the broad phase for many bodies.
 gimbal_module(collide SOURCES
-  # sphere against shapes
-  collide/primitives.cpp)
+  # sphere against shapes, and the broad phase
+  collide/primitives.cpp
+  collide/broad_phase.cpp)
 # shade: what every renderer shares (lighting, texture sampling, the view, images).
 gimbal_module(shade SOURCES
   shade/image.cpp

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "gimbal/bsp/bsp_tree.hpp"
+#include "gimbal/collide/broad_phase.hpp"
 #include "gimbal/collide/primitives.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/core/cpu.hpp"
