@@ -57,6 +57,7 @@ bench: build data
 	./build/release/bench/gimbal_bench_math
 	./build/release/bench/gimbal_bench_load
 	./build/release/bench/gimbal_bench_raster
+	./build/release/bench/gimbal_bench_collide
 
 format:
 	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i

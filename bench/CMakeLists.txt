@@ -32,3 +32,14 @@ gimbal_warnings(gimbal_bench_raster)
 if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.raster_smoke COMMAND gimbal_bench_raster --smoke)
 endif()
+
+# bench/collide: the broad phase against Bullet's btDbvtBroadphase (benchmark-only peer).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+add_executable(gimbal_bench_collide collide_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_collide PRIVATE gimbal::gimbal benchmark::benchmark
+                                                   PkgConfig::BULLET)
+gimbal_warnings(gimbal_bench_collide)
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.collide_smoke COMMAND gimbal_bench_collide --smoke)
+endif()
