@@ -118,10 +118,12 @@ class Loader {
   std::optional<std::filesystem::path> looseRoot;
 
   Scene Run() {
+    budget_ = std::max<size_t>(r_.b_.size() * 16, size_t{1} << 20);
     ReadHeader();
     ReadVertices();
     ReadFaces();
     ReadEntities();
+    ReadCollision();
     BuildGeometry();
     BuildMaterials();
     return std::move(scene_);
@@ -164,6 +166,7 @@ class Loader {
       const size_t len = strnlen(name, 64);
       if (len == 64) r_.Fail("texture name is not terminated", at);
       textureNames_.emplace_back(name, len);
+      textureContents_.push_back(static_cast<uint32_t>(r_.I32(at + 68)));
     }
   }
 
@@ -290,6 +293,110 @@ class Loader {
     }
   }
 
+  // The collision world: planes, the node tree, leaves and their brush lists, and the world
+  // model's brushes with their sides and contents. Every index is checked here, and every
+  // node's children must come after it (as the compiler writes them), so the tree has no
+  // cycles and a walk of it ends.
+  void ReadCollision() {
+    BrushWorld& w = scene_.collision;
+    const LumpRange& pl = lumps_[kPlanes];
+    w.planes.reserve(pl.count);
+    for (size_t i = 0; i < pl.count; ++i) {
+      const size_t at = pl.offset + 16 * i;
+      const point3 n = {r_.F32(at), r_.F32(at + 4), r_.F32(at + 8)};
+      const float dist = r_.F32(at + 12);
+      if (!IsFinite(n) || !std::isfinite(dist)) r_.Fail("non-finite plane", at);
+      const float len = n.Mag();
+      if (!(std::fabs(len - 1.0f) < 1e-3f)) r_.Fail("plane normal is not of unit length", at);
+      // Quake's n . p = dist becomes n . p + d = 0; the normal turns with the frame.
+      w.planes.emplace_back(Convert(n) / len, -dist / len);
+    }
+    const LumpRange& nl = lumps_[kNodes];
+    const LumpRange& ll = lumps_[kLeafs];
+    w.nodes.reserve(nl.count);
+    for (size_t i = 0; i < nl.count; ++i) {
+      const size_t at = nl.offset + 36 * i;
+      BrushNode node;
+      const int32_t plane = r_.I32(at);
+      if (plane < 0 || static_cast<size_t>(plane) >= w.planes.size())
+        r_.Fail("node plane index out of range", at);
+      node.plane = static_cast<uint32_t>(plane);
+      for (int k = 0; k < 2; ++k) {
+        const int32_t c = r_.I32(at + 4 + 4 * static_cast<size_t>(k));
+        if (c >= 0) {
+          if (static_cast<size_t>(c) <= i || static_cast<size_t>(c) >= nl.count)
+            r_.Fail("node child index out of range (children follow their parent)", at + 4);
+        } else if (static_cast<int64_t>(-(int64_t{c} + 1)) >= static_cast<int64_t>(ll.count)) {
+          r_.Fail("node leaf index out of range", at + 4);
+        }
+        node.children[k] = c;
+      }
+      w.nodes.push_back(node);
+    }
+    const LumpRange& lb = lumps_[kLeafBrushes];
+    std::vector<std::pair<size_t, size_t>> leafRanges;
+    leafRanges.reserve(ll.count);
+    for (size_t i = 0; i < ll.count; ++i) {
+      const size_t at = ll.offset + 48 * i;
+      const int64_t first = r_.I32(at + 40), count = r_.I32(at + 44);
+      if (first < 0 || count < 0 || first + count > static_cast<int64_t>(lb.count))
+        r_.Fail("leaf brush range out of bounds", at + 40);
+      leafRanges.emplace_back(static_cast<size_t>(first), static_cast<size_t>(count));
+    }
+    // The world model (model 0) owns brushes [first, first + count); brush entities own the
+    // rest and are left out, as are leaf brush entries naming them.
+    const LumpRange& ml = lumps_[kModels];
+    const LumpRange& bl = lumps_[kBrushes];
+    const LumpRange& sl = lumps_[kBrushSides];
+    int64_t worldFirst = 0, worldCount = 0;
+    if (ml.count > 0) {
+      worldFirst = r_.I32(ml.offset + 32);
+      worldCount = r_.I32(ml.offset + 36);
+      if (worldFirst < 0 || worldCount < 0 ||
+          worldFirst + worldCount > static_cast<int64_t>(bl.count))
+        r_.Fail("world model brush range out of bounds", ml.offset + 32);
+    }
+    w.brushes.reserve(static_cast<size_t>(worldCount));
+    for (int64_t i = worldFirst; i < worldFirst + worldCount; ++i) {
+      const size_t at = bl.offset + 12 * static_cast<size_t>(i);
+      const int64_t first = r_.I32(at), count = r_.I32(at + 4), texture = r_.I32(at + 8);
+      if (first < 0 || count < 0 || first + count > static_cast<int64_t>(sl.count))
+        r_.Fail("brush side range out of bounds", at);
+      if (texture < 0 || static_cast<size_t>(texture) >= textureContents_.size())
+        r_.Fail("brush texture index out of range", at + 8);
+      w.brushes.push_back({static_cast<uint32_t>(first), static_cast<uint32_t>(count),
+                           textureContents_[static_cast<size_t>(texture)]});
+    }
+    w.sides.reserve(sl.count);
+    for (size_t i = 0; i < sl.count; ++i) {
+      const size_t at = sl.offset + 8 * i;
+      const int32_t plane = r_.I32(at);
+      if (plane < 0 || static_cast<size_t>(plane) >= w.planes.size())
+        r_.Fail("brush side plane index out of range", at);
+      w.sides.push_back({static_cast<uint32_t>(plane)});
+    }
+    // Each leaf's list keeps the world's brushes (renumbered from 0) and drops the others.
+    for (size_t i = 0; i < lb.count; ++i) {
+      const int64_t b = r_.I32(lb.offset + 4 * i);
+      if (b < 0 || b >= static_cast<int64_t>(bl.count))
+        r_.Fail("leaf brush index out of range", lb.offset + 4 * i);
+    }
+    w.leaves.reserve(leafRanges.size());
+    for (const auto& [first, count] : leafRanges) {
+      BrushLeaf leaf;
+      leaf.firstLeafBrush = static_cast<uint32_t>(w.leafBrushes.size());
+      for (size_t k = first; k < first + count; ++k) {
+        const int64_t b = r_.I32(lb.offset + 4 * k);
+        if (b >= worldFirst && b < worldFirst + worldCount)
+          w.leafBrushes.push_back(static_cast<uint32_t>(b - worldFirst));
+      }
+      // Overlapping leaf ranges could multiply the list: bounded like the faces' geometry.
+      Spend(w.leafBrushes.size() - leaf.firstLeafBrush + 1, ll.offset);
+      leaf.leafBrushCount = static_cast<uint32_t>(w.leafBrushes.size() - leaf.firstLeafBrush);
+      w.leaves.push_back(leaf);
+    }
+  }
+
   point3 ParseVector(const Entity& e, const char* key, point3 fallback, size_t at) const {
     const std::string* s = e.Find(key);
     if (!s) return fallback;
@@ -373,7 +480,6 @@ class Loader {
 
   void BuildGeometry() {
     const int level = options_.patchLevel;
-    budget_ = std::max<size_t>(r_.b_.size() * 16, size_t{1} << 20);
     Mesh mesh;
     mesh.name = "bsp";
     std::vector<std::vector<uint32_t>> byMaterial;
@@ -434,12 +540,17 @@ class Loader {
               Emit(mesh, Mix3(column[0], column[1], column[2], tu));
             }
           }
+          const bool solid =
+              (textureContents_[static_cast<size_t>(f.texture)] & kContentsMoveSolid) != 0;
           for (size_t j = 0; j < static_cast<size_t>(level); ++j) {
             for (size_t i = 0; i < static_cast<size_t>(level); ++i) {
               const uint32_t a = base + static_cast<uint32_t>(j * side + i);
               const uint32_t b = a + 1, c = a + static_cast<uint32_t>(side), d = c + 1;
               // Same handedness as the stored polygons (checked by the winding test).
               out.insert(out.end(), {a, c, b, b, c, d});
+              if (solid)
+                scene_.collision.patchIndices.insert(scene_.collision.patchIndices.end(),
+                                                     {a, c, b, b, c, d});
             }
           }
           stats_.patchTriangles += 2 * static_cast<size_t>(level) * static_cast<size_t>(level);
@@ -455,6 +566,7 @@ class Loader {
       mesh.indices.insert(mesh.indices.end(), byMaterial[m].begin(), byMaterial[m].end());
       mesh.ranges.push_back(range);
     }
+    scene_.collision.patchMesh = static_cast<int>(scene_.meshes.size());
     scene_.meshes.push_back(std::move(mesh));
     Instance inst;
     inst.mesh = 0;
@@ -601,6 +713,7 @@ class Loader {
   Quake3Stats& stats_;
   std::array<LumpRange, 17> lumps_{};
   std::vector<std::string> textureNames_;
+  std::vector<uint32_t> textureContents_;
   std::vector<Vertex> vertices_;
   std::vector<int32_t> meshVerts_;
   std::vector<Face> faces_;

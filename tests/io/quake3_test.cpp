@@ -561,4 +561,119 @@ TEST(Quake3Bad, FromMemoryNamesTheBuffer) {
 }
 
 }  // namespace
+// ---- the collision world ----
+
+// A box brush (Quake x in [0, 2], y in [0, 4], z in [0, 8]) in the back leaf of one node, owned
+// by the world model, and a second brush owned by a brush entity (model 1) in the same leaf.
+Bsp WithBox() {
+  Bsp b;
+  b.lumps[1][68] = 1;  // the texture's contents: CONTENTS_SOLID
+  const float planes[6][4] = {{1, 0, 0, 2},  {-1, 0, 0, 0}, {0, 1, 0, 4},
+                              {0, -1, 0, 0}, {0, 0, 1, 8},  {0, 0, -1, 0}};
+  for (const auto& p : planes)
+    for (float f : p) Bsp::Put(b.lumps[2], f);
+  for (int i : {0, -1, -2, 0, 0, 0, 0, 0, 0}) Bsp::Put(b.lumps[3], i);  // plane 0: leaves 0, 1
+  for (int leaf = 0; leaf < 2; ++leaf)
+    for (int i : {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, leaf == 1 ? 0 : 2, leaf == 1 ? 2 : 0})
+      Bsp::Put(b.lumps[4], i);
+  for (int i : {0, 1}) Bsp::Put(b.lumps[6], i);
+  for (int model = 0; model < 2; ++model) {
+    for (int i = 0; i < 6; ++i) Bsp::Put(b.lumps[7], 0.0f);
+    for (int i : {0, model == 0 ? 1 : 0, model, 1}) Bsp::Put(b.lumps[7], i);
+  }
+  for (int brush = 0; brush < 2; ++brush)
+    for (int i : {0, 6, 0}) Bsp::Put(b.lumps[8], i);
+  for (int side = 0; side < 6; ++side)
+    for (int i : {side, 0}) Bsp::Put(b.lumps[9], i);
+  return b;
+}
+
+TEST(Quake3, CraftedCollisionWorldIsKeptInGimbalsFrame) {
+  const std::string path = WriteTemp("gimbal_q3_box.bsp", WithBox().Bytes());
+  const Scene s = LoadQuake3(path);
+  const BrushWorld& w = s.collision;
+  ASSERT_EQ(w.planes.size(), 6u);
+  // Quake's (0, 1, 0) . p = 4 is gimbal's (0, 0, 1) . p - 4 = 0.
+  EXPECT_EQ(w.planes[2].n.z, 1.0f);
+  EXPECT_EQ(w.planes[2].n.y, 0.0f);
+  EXPECT_EQ(w.planes[2].d, -4.0f);
+  EXPECT_EQ(w.planes[4].n.y, 1.0f);
+  ASSERT_EQ(w.nodes.size(), 1u);
+  EXPECT_EQ(w.nodes[0].children[0], -1);
+  EXPECT_EQ(w.nodes[0].children[1], -2);
+  ASSERT_EQ(w.leaves.size(), 2u);
+  ASSERT_EQ(w.brushes.size(), 1u);  // model 1's brush is not part of the world
+  EXPECT_EQ(w.brushes[0].sideCount, 6u);
+  EXPECT_EQ(w.brushes[0].contents, kContentsSolid);
+  EXPECT_EQ(w.leaves[0].leafBrushCount, 0u);
+  ASSERT_EQ(w.leaves[1].leafBrushCount, 1u);  // brush 1 dropped from the leaf's list
+  EXPECT_EQ(w.leafBrushes[w.leaves[1].firstLeafBrush], 0u);
+  std::filesystem::remove(path);
+}
+
+TEST(Quake3Bad, CollisionWorldProblems) {
+  auto expect = [](const char* file, auto edit, const std::string& phrase) {
+    Bsp b = WithBox();
+    edit(b);
+    ExpectLoadError(file, b.Bytes(), phrase);
+  };
+  auto put = [](std::vector<uint8_t>& lump, size_t at, auto value) {
+    std::memcpy(lump.data() + at, &value, sizeof(value));
+  };
+  expect(
+      "gimbal_q3_cplane.bsp", [&](Bsp& b) { put(b.lumps[3], 0, 6); },
+      "node plane index out of range");
+  expect(
+      "gimbal_q3_cchild.bsp", [&](Bsp& b) { put(b.lumps[3], 4, 0); },
+      "children follow their parent");
+  expect(
+      "gimbal_q3_cleaf.bsp", [&](Bsp& b) { put(b.lumps[3], 8, -3); },
+      "node leaf index out of range");
+  expect(
+      "gimbal_q3_clbr.bsp", [&](Bsp& b) { put(b.lumps[4], 48 + 44, 3); },
+      "leaf brush range out of bounds");
+  expect(
+      "gimbal_q3_clbi.bsp", [&](Bsp& b) { put(b.lumps[6], 4, 2); },
+      "leaf brush index out of range");
+  expect(
+      "gimbal_q3_cside.bsp", [&](Bsp& b) { put(b.lumps[8], 4, 7); },
+      "brush side range out of bounds");
+  expect(
+      "gimbal_q3_ctex.bsp", [&](Bsp& b) { put(b.lumps[8], 8, 1); },
+      "brush texture index out of range");
+  expect(
+      "gimbal_q3_csplane.bsp", [&](Bsp& b) { put(b.lumps[9], 8, -1); },
+      "brush side plane index out of range");
+  expect(
+      "gimbal_q3_cmodel.bsp", [&](Bsp& b) { put(b.lumps[7], 36, 3); },
+      "world model brush range out of bounds");
+  expect(
+      "gimbal_q3_cunit.bsp", [&](Bsp& b) { put(b.lumps[2], 0, 0.5f); },
+      "plane normal is not of unit length");
+  expect(
+      "gimbal_q3_cnan.bsp",
+      [&](Bsp& b) { put(b.lumps[2], 12, std::numeric_limits<float>::infinity()); },
+      "non-finite plane");
+}
+
+// Real levels: the world's brushes, and the patches the game collides with.
+TEST(Quake3, CtfInyardKeepsItsCollisionWorld) {
+  REQUIRE_DATA();
+  Quake3Options o;
+  o.loadTextures = false;
+  o.patchLevel = 2;
+  const Scene s = LoadQuake3(kMaps + ":maps/ctf_inyard.bsp", o);
+  const BrushWorld& w = s.collision;
+  EXPECT_GT(w.nodes.size(), 1000u);
+  EXPECT_GT(w.brushes.size(), 1000u);
+  size_t solid = 0;
+  for (const Brush& b : w.brushes) solid += (b.contents & kContentsMoveSolid) != 0;
+  EXPECT_GT(solid, w.brushes.size() / 2);
+  EXPECT_EQ(w.patchMesh, 0);
+  EXPECT_GT(w.patchIndices.size(), 0u);
+  EXPECT_EQ(w.patchIndices.size() % 3, 0u);
+  for (uint32_t i : w.patchIndices) ASSERT_LT(i, s.meshes[0].positions.size());
+  for (const plane3& p : w.planes) ASSERT_NEAR(p.n.Mag(), 1.0f, 1e-5f);
+}
+
 }  // namespace gimbal

@@ -11,6 +11,7 @@
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/math/point3.hpp"
+#include "gimbal/scene/brushes.hpp"
 
 namespace gimbal {
 
@@ -127,6 +128,9 @@ struct Scene {
   std::vector<Camera> cameras;
   std::vector<Entity> entities;
   color4 ambient{0.2f, 0.2f, 0.2f, 1.0f};  // D3DRS_AMBIENT
+  // A level's collision world (brushes.hpp), in the world frame; empty for other scenes.
+  // Append keeps this scene's and drops the other's.
+  BrushWorld collision;
 
   size_t VertexCount() const;
   // Moves `other`'s meshes, materials, textures, lights, cameras and entities into this scene
