@@ -82,11 +82,14 @@ gimbal_module(scene SOURCES
 gimbal_module(bsp SOURCES
   bsp/build.cpp
   bsp/query.cpp)
-# collide: collision tests between shapes and the broad phase for many bodies.
+# collide: collision tests between shapes, the broad phase for many bodies, swept spheres
+# through a level's brushes and the slide move.
 gimbal_module(collide SOURCES
   # sphere against shapes, and the broad phase
   collide/primitives.cpp
-  collide/broad_phase.cpp)
+  collide/broad_phase.cpp
+  # swept spheres through a level's brushes, the slide move
+  collide/brush_trace.cpp)
 # shade: what every renderer shares (lighting, texture sampling, the view, images).
 gimbal_module(shade SOURCES
   shade/image.cpp

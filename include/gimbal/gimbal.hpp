@@ -3,6 +3,7 @@
 
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/collide/broad_phase.hpp"
+#include "gimbal/collide/brush_trace.hpp"
 #include "gimbal/collide/primitives.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/core/cpu.hpp"
@@ -15,6 +16,7 @@
 #include "gimbal/io/scene_file.hpp"
 #include "gimbal/math/math.hpp"
 #include "gimbal/raster/renderer.hpp"
+#include "gimbal/scene/brushes.hpp"
 #include "gimbal/scene/builtin.hpp"
 #include "gimbal/scene/primitives.hpp"
 #include "gimbal/scene/scene.hpp"
