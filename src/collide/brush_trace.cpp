@@ -612,4 +612,57 @@ SweepHit BrushTracer::Sweep(const point3& from, const point3& to, float radius) 
   return out;
 }
 
+SlideStep SlideMove(const BrushTracer& tracer, const point3& start, const point3& velocity,
+                    float radius, float seconds, int maxBumps) {
+  SlideStep out;
+  out.end = start;
+  out.velocity = velocity;
+  d3 v = D3(velocity);
+  const d3 original = v;
+  double timeLeft = seconds;
+  d3 planes[3];
+  int planeCount = 0;
+  for (int bump = 0; bump < maxBumps && timeLeft > 0; ++bump) {
+    if (Dot(v, v) == 0) break;
+    const point3 target = P3(D3(out.end) + v * timeLeft);
+    const SweepHit h = tracer.Sweep(out.end, target, radius);
+    if (h.startSolid) {
+      out.startSolid = bump == 0;
+      v = {};
+      break;
+    }
+    out.end = h.point;
+    if (!h.hit) break;
+    out.hits.push_back(h.point);
+    timeLeft -= timeLeft * h.fraction;
+    const d3 n = D3(h.normal);
+    if (planeCount == 3) {  // a third surface: stop
+      v = {};
+      break;
+    }
+    planes[planeCount++] = n;
+    // The velocity loses its part into the new surface; if that sends it into an earlier one,
+    // it keeps only its part along the two surfaces' crease; into yet another, it stops.
+    v = v - n * Dot(v, n);
+    for (int i = 0; i + 1 < planeCount; ++i) {
+      if (Dot(v, planes[i]) >= 0) continue;
+      d3 crease = Cross(planes[i], n);
+      const double c2 = Dot(crease, crease);
+      if (c2 < 1e-12) {  // the same surface again
+        v = v - planes[i] * Dot(v, planes[i]);
+        continue;
+      }
+      crease = crease * (1.0 / std::sqrt(c2));
+      v = crease * Dot(crease, v);
+      for (int j = 0; j < planeCount; ++j)
+        if (j != i && j != planeCount - 1 && Dot(v, planes[j]) < 0) v = {};
+      break;
+    }
+    // Never turned back against where it was going (no bouncing off a corner).
+    if (Dot(v, original) <= 0) v = {};
+  }
+  out.velocity = P3(v);
+  return out;
+}
+
 }  // namespace gimbal

@@ -32,9 +32,11 @@ namespace {
 #if defined(__SANITIZE_ADDRESS__)
 #define GIMBAL_COLLIDE_SANITIZED 1
 constexpr int kSweepsPerLevel = 20'000;
+constexpr int kSlideMoves = 300;
 #else
 #define GIMBAL_COLLIDE_SANITIZED 0
 constexpr int kSweepsPerLevel = 100'000;
+constexpr int kSlideMoves = 4'000;
 #endif
 
 const std::string kMaps = GIMBAL_DATA_DIR "/usr/share/games/openarena/baseoa/pak1-maps.pk3";
@@ -181,6 +183,26 @@ RefContact ClosedForm(const RefBrush& b, V a, V D, double r) {
     }
   }
   return c;
+}
+
+// Whether the segment a + t D, t in [0, 1], reaches deeper than -depth (depth <= 0) into the
+// brush: a ray clipped by the planes moved in by |depth|.
+bool RayEnters(const RefBrush& b, V a, V D, double depth) {
+  double t0 = 0, t1 = 1;
+  for (size_t i = 0; i < b.n.size(); ++i) {
+    const double s = b.At(i, a) - depth, den = Dot(b.n[i], D);
+    if (den == 0) {
+      if (s >= 0) return false;
+      continue;
+    }
+    const double t = -s / den;
+    if (den < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+    if (t0 >= t1) return false;
+  }
+  return true;
 }
 
 // The same by bisection on the exact distance: f(t) = dist(centre(t), brush) is convex in t.
@@ -569,6 +591,116 @@ TEST(BrushTrace, TrianglesCoverTheBoxOutward) {
     area += n.Mag() / 2;
   }
   EXPECT_NEAR(area, 600.0, 1e-3);
+}
+
+// ---- the slide move ----
+
+TEST(SlideMove, SlidesAlongAFloorAndStopsHeadOn) {
+  const BrushTracer t(BoxScene());
+  // On top of the box (y = 10), falling and moving along x: lands, then slides.
+  SlideStep s = SlideMove(t, {2, 14, 5}, {3, -8, 0}, 2, 1.0f);
+  ASSERT_EQ(s.hits.size(), 1u);
+  EXPECT_NEAR(s.end.y, 12.125f, 1e-3f);
+  EXPECT_NEAR(s.end.x, 5.0f, 1e-2f);  // all of the x motion is kept
+  EXPECT_NEAR(s.velocity.y, 0.0f, 1e-6f);
+  EXPECT_NEAR(s.velocity.x, 3.0f, 1e-6f);
+  // Head-on into a face: stops.
+  s = SlideMove(t, {-10, 5, 5}, {100, 0, 0}, 2, 1.0f);
+  EXPECT_NEAR(s.end.x, -2.125f, 1e-3f);
+  EXPECT_NEAR(s.velocity.Mag(), 0.0f, 1e-6f);
+  s = SlideMove(t, {5, 5, 5}, {100, 0, 0}, 2, 1.0f);
+  EXPECT_TRUE(s.startSolid);
+  EXPECT_EQ(s.end.x, 5.0f);
+}
+
+// Boxes in one leaf (a tree of no nodes).
+Scene Boxes(const std::vector<std::pair<point3, point3>>& boxes) {
+  Scene s;
+  BrushWorld& w = s.collision;
+  w.leaves.push_back({0, static_cast<uint32_t>(boxes.size())});
+  for (const auto& [lo, hi] : boxes) {
+    const uint32_t first = static_cast<uint32_t>(w.sides.size());
+    const point3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const float d[6] = {-hi.x, lo.x, -hi.y, lo.y, -hi.z, lo.z};
+    for (int i = 0; i < 6; ++i) {
+      w.sides.push_back({static_cast<uint32_t>(w.planes.size())});
+      w.planes.emplace_back(normals[i], d[i]);
+    }
+    w.leafBrushes.push_back(static_cast<uint32_t>(w.brushes.size()));
+    w.brushes.push_back({first, 6, kContentsPlayerClip});
+  }
+  return s;
+}
+
+TEST(SlideMove, FollowsTheCreaseOfTwoSurfacesAndStopsAtThree) {
+  // A floor (y < 0) and a wall (x > 90), and a second wall (z > 90) for the third surface.
+  const BrushTracer t(Boxes({{{0, -10, 0}, {100, 0, 100}}, {{90, 0, 0}, {100, 100, 100}}}));
+  // Down and into the wall: it slides along their crease (z) and keeps only that motion.
+  SlideStep s = SlideMove(t, {80, 5, 10}, {40, -40, 10}, 2, 1.0f);
+  ASSERT_EQ(s.hits.size(), 2u);
+  EXPECT_NEAR(s.end.x, 87.875f, 1e-2f);
+  EXPECT_NEAR(s.end.y, 2.125f, 1e-2f);
+  EXPECT_GT(s.end.z, 15.0f);
+  EXPECT_NEAR(s.velocity.x, 0.0f, 1e-5f);
+  EXPECT_NEAR(s.velocity.y, 0.0f, 1e-5f);
+  EXPECT_NEAR(s.velocity.z, 10.0f, 1e-4f);
+  const BrushTracer corner(Boxes({{{0, -10, 0}, {100, 0, 100}},
+                                  {{90, 0, 0}, {100, 100, 100}},
+                                  {{0, 0, 90}, {100, 100, 100}}}));
+  s = SlideMove(corner, {80, 5, 80}, {40, -40, 40}, 2, 1.0f);
+  EXPECT_EQ(s.hits.size(), 3u);
+  EXPECT_EQ(s.velocity.MagSquared(), 0.0f);  // the inner corner of three surfaces stops it
+  EXPECT_NEAR(s.end.x, 87.875f, 1e-2f);
+  EXPECT_NEAR(s.end.y, 2.125f, 1e-2f);
+  EXPECT_NEAR(s.end.z, 87.875f, 1e-2f);
+}
+
+TEST(SlideMove, RandomMovesStayOutOfSolidAndCrossNoWall) {
+  const Level& l = LoadLevel("ctf_inyard.bsp");
+  REQUIRE_LEVEL(l);
+  const BrushTracer tracer(l.scene, CollideWorld::Brushes);
+  const RefWorld ref(l.scene, false);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int moves = 0, steps = 0, bumps = 0;
+  for (int i = 0; moves < kSlideMoves && i < 100 * kSlideMoves; ++i) {
+    const Camera& c = l.scene.cameras[static_cast<size_t>(i) % l.scene.cameras.size()];
+    const float r = i % 5 == 0 ? 0.0f : 4.0f + 28.0f * std::fabs(u(rng));
+    point3 p = c.eye + point3(u(rng), u(rng), u(rng)) * 200.0f;
+    if (ref.MinDistance(FromP(p), r) < r + 0.5) continue;  // start out of solid
+    // Up to 3000 units a second: 50 a step, more than any wall is thick at some angles.
+    point3 v = point3(u(rng), u(rng), u(rng)) * (3000.0f * std::fabs(u(rng)));
+    ++moves;
+    for (int step = 0; step < 60; ++step) {
+      const SlideStep s = SlideMove(tracer, p, v, r, 1.0f / 60.0f);
+      ASSERT_FALSE(s.startSolid);
+      ++steps;
+      bumps += static_cast<int>(s.hits.size());
+      std::vector<point3> path = {p};
+      path.insert(path.end(), s.hits.begin(), s.hits.end());
+      path.push_back(s.end);
+      for (size_t k = 0; k + 1 < path.size(); ++k) {
+        // The centre's path enters no brush (a ray), nor does a slightly smaller sphere.
+        const V a = FromP(path[k]), D = FromP(path[k + 1]) - a;
+        ref.Near(a, D, r, [&](const RefBrush& b) {
+          ASSERT_FALSE(RayEnters(b, a, D, -2 * kSweepSkin))
+              << "segment crosses a brush, move " << moves << " step " << step;
+          const double shrunk = r - 2 * kSweepSkin;
+          if (shrunk > 0) {
+            ASSERT_EQ(ClosedForm(b, a, D, shrunk).t, kInf) << "move " << moves << " step " << step;
+          }
+        });
+        if (HasFatalFailure()) return;
+      }
+      ASSERT_GE(ref.MinDistance(FromP(s.end), r) - r, -kSweepSkin);
+      p = s.end;
+      v = s.velocity;
+    }
+  }
+  std::printf("slide: %d moves (sanitized build: %d), %d steps, %d bumps\n", moves,
+              GIMBAL_COLLIDE_SANITIZED, steps, bumps);
+  EXPECT_EQ(moves, kSlideMoves);
+  EXPECT_GT(bumps, moves);
 }
 
 }  // namespace

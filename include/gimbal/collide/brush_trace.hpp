@@ -1,4 +1,4 @@
-// Swept spheres through a level's collision world (scene/brushes.hpp).
+// Swept spheres through a level's collision world (scene/brushes.hpp) and the slide move.
 //
 // A sweep moves a sphere of `radius` from `from` to `to` and finds where it first touches a
 // solid brush (contents & kContentsMoveSolid) or, optionally, a solid patch triangle. The
@@ -75,5 +75,19 @@ class BrushTracer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// One time step of the slide move: the body moves with `velocity` for `seconds`, and each time
+// it touches it stops at the contact, its velocity loses the part into the surface (into two
+// surfaces: it keeps only the part along their crease; three stop it) and it goes on with the
+// time left, up to `maxBumps` contacts. It never ends in solid and never passes through a
+// wall: it only moves along sweeps that found no contact before their end.
+struct SlideStep {
+  point3 end;
+  point3 velocity;           // after clipping, for the next step
+  std::vector<point3> hits;  // the centre at each contact, in order
+  bool startSolid = false;   // the body started in solid and did not move
+};
+SlideStep SlideMove(const BrushTracer& tracer, const point3& start, const point3& velocity,
+                    float radius, float seconds, int maxBumps = 4);
 
 }  // namespace gimbal
