@@ -7,6 +7,7 @@ add_executable(gimbal_cli
   gimbal/info_command.cpp
   gimbal/pipeline_command.cpp
   gimbal/render_command.cpp
+  gimbal/collide_command.cpp
 )
 set_target_properties(gimbal_cli PROPERTIES OUTPUT_NAME gimbal)
 target_link_libraries(gimbal_cli PRIVATE gimbal::gimbal CLI11::CLI11 nlohmann_json::nlohmann_json)

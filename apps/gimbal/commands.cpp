@@ -122,6 +122,8 @@ std::span<const Command> Commands() {
       {"info", "Describe a scene: counts, bounds, load time", SetupInfo},
       {"pipeline", "Print the transformation pipeline for a built-in cube", SetupPipeline},
       {"render", "Rasterize a scene to a PNG: flat, Gouraud or Phong shading", SetupRender},
+      {"collide", "Sweep spheres through a Quake III level, or slide them along its walls",
+       SetupCollide},
   };
   return kCommands;
 }

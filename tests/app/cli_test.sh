@@ -49,6 +49,31 @@ if [[ -n $data ]]; then
   expect 1 "^gimbal: error: scene.xyz: unknown scene form" info scene.xyz
   expect 2 "" info
   expect 1 "^gimbal: error: --patch-level" info "$pk3:maps/oa_dm1.bsp" --patch-level 0
+  # gimbal collide: ctf_inyard's floor is at y = -960 (its bounds' lowest point).
+  moves=$(mktemp -d)
+  printf '100 200 300 100 150 300\n\n100 200 300 100 -2000 300\n' > "$moves/m.txt"
+  lvl="$pk3:maps/ctf_inyard.bsp"
+  got=$("$gimbal" collide "$lvl" --radius 16 --moves "$moves/m.txt")
+  want='{"fraction": 1, "point": [100, 150, 300], "normal": [0, 0, 0], "start_solid": false}
+{"fraction": 0.5199432, "point": [100, -943.875, 300], "normal": [0, 1, 0], "start_solid": false}'
+  [[ $got == "$want" ]] || { echo "FAIL: collide printed '$got'"; fail=1; }
+  "$gimbal" collide "$lvl" --radius 0 --moves "$moves/m.txt" --slide --world brushes \
+    --out "$moves/s.json" || { echo "FAIL: collide --slide"; fail=1; }
+  grep -q '^{"end": \[100, -959.875, 300\], "path": \[\[100, 200, 300\], \[100, -959.875, 300\], .*"bumps": 1}$' \
+    "$moves/s.json" || { echo "FAIL: collide --slide wrote '$(cat "$moves/s.json")'"; fail=1; }
+  [[ $(wc -l < "$moves/s.json") == 2 ]] || { echo "FAIL: collide --slide lines"; fail=1; }
+  printf '1 2 3 4 5 6\n1 2 3 4 5\n' > "$moves/bad.txt"
+  expect 1 "^gimbal: error: .*bad.txt: line 2: expected six" collide "$lvl" --radius 1 --moves "$moves/bad.txt"
+  printf '1 2 3 4 5 nan\n' > "$moves/nan.txt"
+  expect 1 "^gimbal: error: .*nan.txt: line 1" collide "$lvl" --radius 1 --moves "$moves/nan.txt"
+  expect 1 "^gimbal: error: .*needs a Quake III level" collide builtin:cube --radius 1 --moves "$moves/m.txt"
+  expect 1 "^gimbal: error: --radius" collide "$lvl" --radius -1 --moves "$moves/m.txt"
+  expect 1 "^gimbal: error: --world" collide "$lvl" --radius 1 --moves "$moves/m.txt" --world some
+  expect 1 "^gimbal: error: .*nowhere.txt: cannot open" collide "$lvl" --radius 1 --moves "$moves/nowhere.txt"
+  expect 1 "^gimbal: error: --patch-level" collide "$lvl" --radius 1 --moves "$moves/m.txt" --patch-level 65
+  expect 2 "" collide "$lvl" --moves "$moves/m.txt"
+  expect 2 "" collide "$lvl" --radius 1
+  rm -rf "$moves"
 fi
 # gimbal render: usage errors, bad values, and a real render with its statistics.
 out=$(mktemp -d)
