@@ -43,3 +43,13 @@ gimbal_warnings(gimbal_bench_collide)
 if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.collide_smoke COMMAND gimbal_bench_collide --smoke)
 endif()
+
+# Swept spheres against Bullet (libbullet-dev, benchmark-only: the library links none of it).
+add_executable(gimbal_bench_sweep sweep_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_sweep PRIVATE gimbal::gimbal benchmark::benchmark
+                                                 PkgConfig::BULLET)
+target_compile_definitions(gimbal_bench_sweep PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+gimbal_warnings(gimbal_bench_sweep)
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.sweep_smoke COMMAND gimbal_bench_sweep --smoke)
+endif()
