@@ -22,6 +22,7 @@ namespace {
 
 constexpr size_t kHeaderBytes = 8 + 17 * 8;
 constexpr int kMaxPatchSize = 65;
+constexpr int64_t kMaxBrushSides = 1024;
 constexpr int kMaxImageSide = 8192;
 // Decoded texels (with mip chains) a level may hold; textures beyond it count as missing.
 constexpr size_t kMaxTextureBytes = size_t{1} << 30;
@@ -364,6 +365,10 @@ class Loader {
         r_.Fail("brush side range out of bounds", at);
       if (texture < 0 || static_cast<size_t>(texture) >= textureContents_.size())
         r_.Fail("brush texture index out of range", at + 8);
+      // Collision clips each side by every other: a bound keeps that quadratic cost small
+      // (the map compiler allows a few hundred sides).
+      if (count > kMaxBrushSides)
+        r_.Fail("brush has more than " + std::to_string(kMaxBrushSides) + " sides", at + 4);
       w.brushes.push_back({static_cast<uint32_t>(first), static_cast<uint32_t>(count),
                            textureContents_[static_cast<size_t>(texture)]});
     }

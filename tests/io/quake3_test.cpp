@@ -639,6 +639,13 @@ TEST(Quake3Bad, CollisionWorldProblems) {
       "gimbal_q3_cside.bsp", [&](Bsp& b) { put(b.lumps[8], 4, 7); },
       "brush side range out of bounds");
   expect(
+      "gimbal_q3_cmany.bsp",
+      [&](Bsp& b) {
+        put(b.lumps[8], 4, 1025);
+        b.lumps[9].resize(8 * 1025);
+      },
+      "brush has more than 1024 sides");
+  expect(
       "gimbal_q3_ctex.bsp", [&](Bsp& b) { put(b.lumps[8], 8, 1); },
       "brush texture index out of range");
   expect(
