@@ -28,11 +28,12 @@
 namespace gimbal {
 namespace {
 
-// Under the sanitizers (ten times slower) the random tests run fewer cases; the count is printed.
+// Under the sanitizers (several times slower) the random tests run fewer cases; the count is
+// printed.
 #if defined(__SANITIZE_ADDRESS__)
 #define GIMBAL_COLLIDE_SANITIZED 1
-constexpr int kSweepsPerLevel = 20'000;
-constexpr int kSlideMoves = 300;
+constexpr int kSweepsPerLevel = 50'000;
+constexpr int kSlideMoves = 1'000;
 #else
 #define GIMBAL_COLLIDE_SANITIZED 0
 constexpr int kSweepsPerLevel = 100'000;
@@ -655,15 +656,15 @@ TEST(SlideMove, FollowsTheCreaseOfTwoSurfacesAndStopsAtThree) {
   EXPECT_NEAR(s.end.z, 87.875f, 1e-2f);
 }
 
-TEST(SlideMove, RandomMovesStayOutOfSolidAndCrossNoWall) {
+void RandomSlides(CollideWorld world, int count) {
   const Level& l = LoadLevel("ctf_inyard.bsp");
   REQUIRE_LEVEL(l);
-  const BrushTracer tracer(l.scene, CollideWorld::Brushes);
-  const RefWorld ref(l.scene, false);
+  const BrushTracer tracer(l.scene, world);
+  const RefWorld ref(l.scene, world == CollideWorld::All);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int moves = 0, steps = 0, bumps = 0;
-  for (int i = 0; moves < kSlideMoves && i < 100 * kSlideMoves; ++i) {
+  for (int i = 0; moves < count && i < 100 * count; ++i) {
     const Camera& c = l.scene.cameras[static_cast<size_t>(i) % l.scene.cameras.size()];
     const float r = i % 5 == 0 ? 0.0f : 4.0f + 28.0f * std::fabs(u(rng));
     point3 p = c.eye + point3(u(rng), u(rng), u(rng)) * 200.0f;
@@ -690,17 +691,26 @@ TEST(SlideMove, RandomMovesStayOutOfSolidAndCrossNoWall) {
             ASSERT_EQ(ClosedForm(b, a, D, shrunk).t, kInf) << "move " << moves << " step " << step;
           }
         });
-        if (HasFatalFailure()) return;
+        if (testing::Test::HasFatalFailure()) return;
       }
       ASSERT_GE(ref.MinDistance(FromP(s.end), r) - r, -kSweepSkin);
       p = s.end;
       v = s.velocity;
     }
   }
-  std::printf("slide: %d moves (sanitized build: %d), %d steps, %d bumps\n", moves,
+  std::printf("slide (%s): %d moves (sanitized build: %d), %d steps, %d bumps\n",
+              world == CollideWorld::All ? "brushes and patches" : "brushes", moves,
               GIMBAL_COLLIDE_SANITIZED, steps, bumps);
-  EXPECT_EQ(moves, kSlideMoves);
+  EXPECT_EQ(moves, count);
   EXPECT_GT(bumps, moves);
+}
+
+// Patch triangles have no inside: for them the smaller sphere's sweep is the check.
+TEST(SlideMove, RandomMovesStayOutOfSolidAndCrossNoWall) {
+  RandomSlides(CollideWorld::Brushes, kSlideMoves);
+}
+TEST(SlideMove, RandomMovesAmongPatchesCrossNoSurface) {
+  RandomSlides(CollideWorld::All, kSlideMoves / 4);
 }
 
 }  // namespace

@@ -9,7 +9,8 @@
 // `radius` of (a walk with an explicit stack); patches from a bounding-volume tree of their
 // triangles. Radius 0 is a ray. The arithmetic is double precision on float data.
 //
-// Not thread-hostile: Sweep is const and may run on many threads at once on one tracer.
+// Sweep is const and may run on many threads at once on one tracer (each thread keeps its own
+// scratch space).
 #pragma once
 
 #include <array>
