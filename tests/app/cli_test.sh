@@ -62,6 +62,10 @@ if [[ -n $data ]]; then
   grep -q '^{"end": \[100, -959.875, 300\], "path": \[\[100, 200, 300\], \[100, -959.875, 300\], .*"bumps": 1}$' \
     "$moves/s.json" || { echo "FAIL: collide --slide wrote '$(cat "$moves/s.json")'"; fail=1; }
   [[ $(wc -l < "$moves/s.json") == 2 ]] || { echo "FAIL: collide --slide lines"; fail=1; }
+  printf '100 -970 300 100 0 300\n' > "$moves/solid.txt"  # starts 10 below the floor's top
+  got=$("$gimbal" collide "$lvl" --radius 16 --moves "$moves/solid.txt")
+  want='{"fraction": 0, "point": [100, -970, 300], "normal": [0, 1, 0], "start_solid": true}'
+  [[ $got == "$want" ]] || { echo "FAIL: collide from solid printed '$got'"; fail=1; }
   printf '1 2 3 4 5 6\n1 2 3 4 5\n' > "$moves/bad.txt"
   expect 1 "^gimbal: error: .*bad.txt: line 2: expected six" collide "$lvl" --radius 1 --moves "$moves/bad.txt"
   printf '1 2 3 4 5 nan\n' > "$moves/nan.txt"
