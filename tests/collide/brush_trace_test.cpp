@@ -137,6 +137,7 @@ struct RefContact {
   double t = kInf;
   V normal;
   double s0 = kInf;  // signed distance at the start
+  int feature = -1;  // 0 a face, 1 an edge, 2 a corner
 };
 
 // The first t in [0, 1] where the sphere of radius r, centre a + t D, touches the brush.
@@ -148,14 +149,14 @@ RefContact ClosedForm(const RefBrush& b, V a, V D, double r) {
     c.normal = b.Distance(a).second;
     return c;
   }
-  auto take = [&](double t, V normal) {
-    if (t >= 0 && t <= 1 && t < c.t) c.t = t, c.normal = normal;
+  auto take = [&](double t, V normal, int feature) {
+    if (t >= 0 && t <= 1 && t < c.t) c.t = t, c.normal = normal, c.feature = feature;
   };
   for (size_t i = 0; i < b.n.size(); ++i) {
     const double den = Dot(b.n[i], D);
     if (den >= 0) continue;
     const double t = (r - b.At(i, a)) / den;
-    if (b.Inside(a + t * D - r * b.n[i], 1e-6, i)) take(t, b.n[i]);
+    if (b.Inside(a + t * D - r * b.n[i], 1e-6, i)) take(t, b.n[i], 0);
   }
   if (r > 0) {
     for (const auto& e : b.edges) {
@@ -171,7 +172,7 @@ RefContact ClosedForm(const RefBrush& b, V a, V D, double r) {
       const V at = a + t * D;
       const double s = Dot(at - e[0], u);
       if (s < 0 || s > Len(e[1] - e[0])) continue;
-      take(t, (1.0 / r) * (at - (e[0] + s * u)));
+      take(t, (1.0 / r) * (at - (e[0] + s * u)), 1);
     }
     for (const V& k : b.corners) {
       const V w = a - k;
@@ -180,7 +181,7 @@ RefContact ClosedForm(const RefBrush& b, V a, V D, double r) {
       const double disc = B * B - 4 * A * C;
       if (disc < 0) continue;
       const double t = (-B - std::sqrt(disc)) / (2 * A);
-      take(t, (1.0 / r) * (a + t * D - k));
+      take(t, (1.0 / r) * (a + t * D - k), 2);
     }
   }
   return c;
@@ -349,6 +350,7 @@ std::vector<Sweep> RandomSweeps(const Scene& s, int count, uint32_t seed) {
 
 struct Agreement {
   int compared = 0, hits = 0, solid = 0, skipped = 0, normals = 0, grazing = 0;
+  int features[3] = {0, 0, 0};  // contacts on faces, edges, corners
 };
 
 // The tracer's sweep against the reference's first contact over every brush.
@@ -392,6 +394,7 @@ void Compare(const BrushTracer& tracer, const RefWorld& ref, const Sweep& w, Agr
     return;
   }
   ++agr.hits;
+  if (best.feature >= 0) ++agr.features[best.feature];
   ASSERT_TRUE(h.hit) << "from " << w.a.x << " " << w.a.y << " " << w.a.z << " to " << w.b.x << " "
                      << w.b.y << " " << w.b.z << " r " << r << " ref t " << best.t;
   // The same contact: within 1e-3 along the sweep, or (grazing, where a tiny error in the
@@ -433,10 +436,14 @@ void CompareLevel(const std::string& map, uint32_t seed) {
     if (testing::Test::HasFatalFailure()) return;
   }
   std::printf(
-      "%s: %d sweeps (sanitized build: %d), %d compared (%d start solid, %d hits, %d "
-      "normals, %d grazing), %d within a hair of a boundary\n",
+      "%s: %d sweeps (sanitized build: %d), %d compared (%d start solid, %d hits: %d on faces, "
+      "%d on edges, %d on corners; %d normals, %d grazing), %d within a hair of a boundary\n",
       map.c_str(), kSweepsPerLevel, GIMBAL_COLLIDE_SANITIZED, agr.compared, agr.solid, agr.hits,
-      agr.normals, agr.grazing, agr.skipped);
+      agr.features[0], agr.features[1], agr.features[2], agr.normals, agr.grazing, agr.skipped);
+  // Edges and corners are a real share of the contacts (the pushed-out planes alone would get
+  // them wrong).
+  EXPECT_GT(agr.features[1], agr.hits / 50);
+  EXPECT_GT(agr.features[2], agr.hits / 2000);
   EXPECT_GT(agr.hits, kSweepsPerLevel / 10);
   EXPECT_GT(agr.solid, kSweepsPerLevel / 20);
   EXPECT_LT(agr.skipped, kSweepsPerLevel / 100);
