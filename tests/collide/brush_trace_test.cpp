@@ -341,6 +341,14 @@ std::vector<Sweep> RandomSweeps(const Scene& s, int count, uint32_t seed) {
     do {
       dir = {2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1};
     } while (dir.MagSquared() > 1 || dir.MagSquared() < 1e-4f);
+    // One in eight along an axis: parallel to most brush faces (and, from a start on an integer
+    // coordinate, often exactly the radius from one).
+    if (i % 8 == 3) {
+      const int axis = static_cast<int>(u(rng) * 3) % 3;
+      dir = {axis == 0 ? 1.0f : 0.0f, axis == 1 ? 1.0f : 0.0f, axis == 2 ? 1.0f : 0.0f};
+      if (u(rng) < 0.5f) dir = -dir;
+      w.a = {std::round(w.a.x), std::round(w.a.y), std::round(w.a.z)};
+    }
     w.b = w.a + dir.Normalized() * (u(rng) * 512.0f);
     w.r = i % 4 == 0 ? 0.0f : 1.0f + u(rng) * 39.0f;
     out.push_back(w);
@@ -678,6 +686,9 @@ void RandomSlides(CollideWorld world, int count) {
     if (ref.MinDistance(FromP(p), r) < r + 0.5) continue;  // start out of solid
     // Up to 3000 units a second: 50 a step, more than any wall is thick at some angles.
     point3 v = point3(u(rng), u(rng), u(rng)) * (3000.0f * std::fabs(u(rng)));
+    // One in four falls as well (onto floors, then along them), one in four along an axis.
+    if (i % 4 == 1) v.y = -std::fabs(v.y) - 400.0f;
+    if (i % 4 == 2) v = point3(v.x, 0.0f, 0.0f);
     ++moves;
     for (int step = 0; step < 60; ++step) {
       const SlideStep s = SlideMove(tracer, p, v, r, 1.0f / 60.0f);
