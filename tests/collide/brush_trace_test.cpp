@@ -21,6 +21,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "gimbal/io/quake3.hpp"
@@ -474,6 +475,33 @@ TEST(BrushTrace, PatchesAgreeWithBruteForce) {
   }
   std::printf("patches: %d sweeps, %d compared, %d hits\n", kSweepsPerLevel / 5, agr.compared,
               agr.hits);
+}
+
+// One tracer, two threads at once: each thread's scratch is its own, the answers the same.
+TEST(BrushTrace, ThreadsShareOneTracer) {
+  const Level& l = LoadLevel("ctf_inyard.bsp");
+  REQUIRE_LEVEL(l);
+  const BrushTracer tracer(l.scene);
+  const std::vector<Sweep> sweeps = RandomSweeps(l.scene, 20'000, 9);
+  auto run = [&](std::vector<SweepHit>& out) {
+    for (const Sweep& w : sweeps) out.push_back(tracer.Sweep(w.a, w.b, w.r));
+  };
+  std::vector<SweepHit> alone, first, second;
+  run(alone);
+  std::thread a([&] { run(first); }), b([&] { run(second); });
+  a.join();
+  b.join();
+  ASSERT_EQ(first.size(), alone.size());
+  ASSERT_EQ(second.size(), alone.size());
+  for (size_t i = 0; i < alone.size(); ++i) {
+    for (const auto* other : {&first, &second}) {
+      const SweepHit& h = (*other)[i];
+      ASSERT_EQ(h.hit, alone[i].hit) << i;
+      ASSERT_EQ(h.startSolid, alone[i].startSolid) << i;
+      ASSERT_EQ(h.touchFraction, alone[i].touchFraction) << i;
+      ASSERT_EQ(h.point.x, alone[i].point.x) << i;
+    }
+  }
 }
 
 // The closed form the comparisons trust, against bisection on the exact distance.
