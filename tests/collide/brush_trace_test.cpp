@@ -714,9 +714,11 @@ void RandomSlides(CollideWorld world, int count) {
     if (ref.MinDistance(FromP(p), r) < r + 0.5) continue;  // start out of solid
     // Up to 3000 units a second: 50 a step, more than any wall is thick at some angles.
     point3 v = point3(u(rng), u(rng), u(rng)) * (3000.0f * std::fabs(u(rng)));
-    // One in four falls as well (onto floors, then along them), one in four along an axis.
+    // One in four falls as well (onto floors, then along them), one in four along an axis, and
+    // some are very fast.
     if (i % 4 == 1) v.y = -std::fabs(v.y) - 400.0f;
     if (i % 4 == 2) v = point3(v.x, 0.0f, 0.0f);
+    if (i % 16 == 3) v *= 40.0f;  // up to 120,000 units a second: 2,000 a step
     ++moves;
     for (int step = 0; step < 60; ++step) {
       const SlideStep s = SlideMove(tracer, p, v, r, 1.0f / 60.0f);
