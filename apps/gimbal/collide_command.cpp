@@ -74,6 +74,7 @@ std::string Vec(const point3& p) {
 }
 
 int Run(const Options& o) {
+  if (!std::isfinite(o.radius)) throw Failure("--radius: too large for a float");
   SceneLoadOptions load;
   load.quake3.patchLevel = o.patchLevel;
   load.quake3.loadTextures = false;

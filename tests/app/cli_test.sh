@@ -72,6 +72,7 @@ if [[ -n $data ]]; then
   expect 1 "^gimbal: error: .*nan.txt: line 1" collide "$lvl" --radius 1 --moves "$moves/nan.txt"
   expect 1 "^gimbal: error: .*needs a Quake III level" collide builtin:cube --radius 1 --moves "$moves/m.txt"
   expect 1 "^gimbal: error: --radius" collide "$lvl" --radius -1 --moves "$moves/m.txt"
+  expect 1 "^gimbal: error: --radius" collide "$lvl" --radius 1e40 --moves "$moves/m.txt"
   expect 1 "^gimbal: error: --world" collide "$lvl" --radius 1 --moves "$moves/m.txt" --world some
   expect 1 "^gimbal: error: .*nowhere.txt: cannot open" collide "$lvl" --radius 1 --moves "$moves/nowhere.txt"
   expect 1 "^gimbal: error: --patch-level" collide "$lvl" --radius 1 --moves "$moves/m.txt" --patch-level 65
