@@ -81,7 +81,8 @@ gimbal_module(scene SOURCES
 # bsp: polygon BSP trees and their queries.
 gimbal_module(bsp SOURCES
   bsp/build.cpp
-  bsp/query.cpp)
+  bsp/query.cpp
+  bsp/bsp_file.cpp)
 # collide: collision tests between shapes, the broad phase for many bodies, swept spheres
 # through a level's brushes and the slide move.
 gimbal_module(collide SOURCES
