@@ -3,6 +3,7 @@ find_package(nlohmann_json REQUIRED)
 
 add_executable(gimbal_cli
   gimbal/main.cpp
+  gimbal/bsp_command.cpp
   gimbal/commands.cpp
   gimbal/info_command.cpp
   gimbal/pipeline_command.cpp

@@ -1,4 +1,4 @@
-// The table of subcommands: later commands (info, render, trace, bsp) are added here.
+// The table of subcommands: later commands (trace, csg, view) are added here.
 #include "commands.hpp"
 
 #include <cmath>
@@ -124,6 +124,8 @@ std::span<const Command> Commands() {
       {"render", "Rasterize a scene to a PNG: flat, Gouraud or Phong shading", SetupRender},
       {"collide", "Sweep spheres through a Quake III level, or slide them along its walls",
        SetupCollide},
+      {"bsp", "Build a scene's polygon BSP tree into a .gbsp file, or print a file's statistics",
+       SetupBsp},
   };
   return kCommands;
 }

@@ -55,6 +55,7 @@ struct Command {
 std::span<const Command> Commands();
 
 // One per subcommand, defined in <name>_command.cpp.
+Action SetupBsp(CLI::App& app);
 Action SetupCollide(CLI::App& app);
 Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);

@@ -105,5 +105,23 @@ for want in '"triangles":' '"width": 64' '"height": 48' '"threads": 2' '"frames"
   grep -q "$want" "$out/s.json" || { echo "FAIL: render --stats lacks $want"; fail=1; }
 done
 [[ -s $out/s.png && -s $out/d.pfm ]] || { echo "FAIL: render wrote no image"; fail=1; }
+
+# gimbal bsp: build a tree, read it back, refuse what is not one.
+expect 0 "" bsp build builtin:showcase -o "$out/t.gbsp" --stats "$out/t.json"
+stats=$("$gimbal" bsp stats "$out/t.gbsp" --json)
+for want in '"nodes":' '"max_depth":' '"polygons_in":' '"polygons_out":' '"splits":' \
+            '"build_ms":' '"solid_leaves":'; do
+  grep -q "$want" <<<"$stats" || { echo "FAIL: bsp stats --json lacks $want"; fail=1; }
+  grep -q "$want" "$out/t.json" || { echo "FAIL: bsp build --stats lacks $want"; fail=1; }
+done
+[[ $("$gimbal" bsp stats "$out/t.gbsp" | head -1) == nodes* ]] || { echo "FAIL: bsp stats"; fail=1; }
+head -c 100 "$out/t.gbsp" > "$out/cut.gbsp"
+expect 1 "^gimbal: error: .*cut.gbsp: the counts need" bsp stats "$out/cut.gbsp"
+expect 1 "^gimbal: error: .*s.json: not a .gbsp file" bsp stats "$out/s.json"
+expect 1 "^gimbal: error: .*missing.gbsp: no such file" bsp stats "$out/missing.gbsp"
+expect 1 "^gimbal: error: builtin:nope" bsp build builtin:nope -o "$out/x.gbsp"
+expect 1 "^gimbal: error: --candidates" bsp build builtin:cube -o "$out/x.gbsp" --candidates 0
+expect 2 "" bsp
+expect 2 "" bsp build builtin:cube
 rm -rf "$out"
 exit $fail
