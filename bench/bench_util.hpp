@@ -2,8 +2,10 @@
 // each gimbal / peer ratio. Pairs are named "<case>/gimbal" and "<case>/<peer>".
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace gimbal::bench {
@@ -23,5 +25,26 @@ int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
 
 // True when the benchmark runs as a quick smoke test (smaller inputs).
 bool Smoke();
+
+// A thread that keeps one core busy while it lives, as another program would: the "loaded"
+// cases run their work beside one.
+class BusyCore {
+ public:
+  BusyCore()
+      : thread_([this] {
+          while (!stop_.load(std::memory_order_relaxed)) {
+          }
+        }) {}
+  ~BusyCore() {
+    stop_.store(true);
+    thread_.join();
+  }
+  BusyCore(const BusyCore&) = delete;
+  BusyCore& operator=(const BusyCore&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 }  // namespace gimbal::bench

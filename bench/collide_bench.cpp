@@ -137,26 +137,6 @@ class BulletBroad {
   std::vector<IndexPair> pairs_;
 };
 
-// A thread that keeps one core busy while it lives, as another program would.
-class BusyCore {
- public:
-  BusyCore()
-      : thread_([this] {
-          while (!stop_.load(std::memory_order_relaxed)) {
-          }
-        }) {}
-  ~BusyCore() {
-    stop_.store(true);
-    thread_.join();
-  }
-  BusyCore(const BusyCore&) = delete;
-  BusyCore& operator=(const BusyCore&) = delete;
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
 enum class Side { Grid, SortAndSweep, Bullet, BulletDefault, BruteForce };
 
 constexpr btScalar kBulletPrediction = 1.0f;
@@ -165,8 +145,8 @@ constexpr btScalar kBulletPrediction = 1.0f;
 void BroadStep(benchmark::State& state, Side side, bool loaded) {
   Spheres& w = BroadWorld();
   w.next = 0;
-  std::unique_ptr<BusyCore> busy;
-  if (loaded) busy = std::make_unique<BusyCore>();
+  std::unique_ptr<bench::BusyCore> busy;
+  if (loaded) busy = std::make_unique<bench::BusyCore>();
   size_t pairs = 0, steps = 0;
   if (side == Side::Bullet || side == Side::BulletDefault) {
     BulletBroad bullet(w.Next(), side == Side::Bullet ? kBulletPrediction : 0.0f);

@@ -119,32 +119,12 @@ Case& Trivial() {
   return c;
 }
 
-// A thread that keeps one core busy while it lives, as another program would.
-class BusyCore {
- public:
-  BusyCore()
-      : thread_([this] {
-          while (!stop_.load(std::memory_order_relaxed)) {
-          }
-        }) {}
-  ~BusyCore() {
-    stop_.store(true);
-    thread_.join();
-  }
-  BusyCore(const BusyCore&) = delete;
-  BusyCore& operator=(const BusyCore&) = delete;
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
 // Frames of one case through one renderer (gimbal with `threads`, or llvmpipe for 0), with the
 // triangle rate; `loaded`: while a BusyCore spins.
 void Draw(benchmark::State& state, Case& (*get)(), int threads, bool loaded) {
   Case& c = get();
-  std::unique_ptr<BusyCore> busy;
-  if (loaded) busy = std::make_unique<BusyCore>();
+  std::unique_ptr<bench::BusyCore> busy;
+  if (loaded) busy = std::make_unique<bench::BusyCore>();
   for (auto _ : state) {
     if (threads > 0) {
       c.DrawGimbal(threads);
