@@ -46,8 +46,11 @@ struct Sheared {
   float x, y, z;
 };
 
-Sheared Shear(const point3& p, const ray3& r, const WatertightRay& w) {
-  const point3 q = p - r.origin;
+// Inlined into both tests: it runs three times a triangle, the most of a ray query's work. The
+// axes are picked from an array (an indexed load), not point3's branching operator[].
+[[gnu::always_inline]] inline Sheared Shear(const point3& p, const ray3& r,
+                                            const WatertightRay& w) {
+  const float q[3] = {p.x - r.origin.x, p.y - r.origin.y, p.z - r.origin.z};
   const float z = q[w.kz];
   return {q[w.kx] - w.sx * z, q[w.ky] - w.sy * z, z};
 }
