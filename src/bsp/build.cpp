@@ -299,7 +299,19 @@ BspTree::BspTree(Parts parts)
       triangles_(std::move(parts.triangles)),
       instanceFirstTriangle_(std::move(parts.instanceFirstTriangle)),
       stats_(parts.stats),
-      epsilon_(parts.epsilon) {}
+      epsilon_(parts.epsilon) {
+  // The rays' walk skips a node's triangles where the ray passes wide of its pieces.
+  pieceBounds_.resize(nodes_.size());
+  const point3 pad(epsilon_, epsilon_, epsilon_);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    aabb3 box;
+    const Node& n = nodes_[i];
+    for (uint32_t p = n.firstPolygon; p < n.firstPolygon + n.polygonCount; ++p)
+      for (uint32_t v = 0; v < polygons_[p].vertexCount; ++v)
+        box.Expand(vertices_[polygons_[p].firstVertex + v]);
+    pieceBounds_[i] = box.IsEmpty() ? box : aabb3(box.min - pad, box.max + pad);
+  }
+}
 
 BspTree BspTree::Build(std::span<const triangle3> triangles, const BspOptions& options) {
   const auto start = std::chrono::steady_clock::now();

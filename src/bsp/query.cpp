@@ -1,6 +1,7 @@
 // The BSP tree's queries: rays front to back with subtree boxes pruning, points, nearest
 // surface points and spheres, painter's order. Every walk keeps its own stack.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -45,40 +46,80 @@ float BoxDistance2(const aabb3& b, const point3& p) {
   return d2;
 }
 
+// A walk's stack: on the stack frame up to N entries (a ray query must not pay a heap
+// allocation), in a vector beyond that, however deep the tree is.
+template <class T, size_t N>
+class WalkStack {
+ public:
+  bool empty() const { return size_ == 0; }
+  [[gnu::always_inline]] void push_back(const T& v) {
+    if (size_ < N) {
+      local_[size_] = v;
+    } else {
+      spill_.push_back(v);
+    }
+    ++size_;
+  }
+  [[gnu::always_inline]] T pop() {
+    --size_;
+    if (size_ < N) return local_[size_];
+    T v = spill_.back();
+    spill_.pop_back();
+    return v;
+  }
+
+ private:
+  std::array<T, N> local_;
+  std::vector<T> spill_;
+  size_t size_ = 0;
+};
+
 struct Entry {
   int32_t node;
   float t0, t1;
   bool polygonsOnly;  // test this node's triangles, its children were pushed already
 };
 
+}  // namespace
+
 // The walk shared by the closest-hit and any-hit queries. `visit(node)` tests the node's
 // triangles and returns the current far bound (the best t so far), or -inf to stop.
 template <class Visit>
-void Walk(const BspTree& tree, const ray3& r, Visit&& visit) {
-  const auto nodes = tree.Nodes();
+void BspTree::Walk(const ray3& r, Visit&& visit) const {
+  const std::span<const Node> nodes = nodes_;
   if (nodes.empty() || !FiniteDir(r.dir) || !(r.tMin <= r.tMax)) return;
-  const float eps = tree.Epsilon();
+  const float eps = epsilon_;
   const Slabs slabs(r);
-  std::vector<Entry> stack;
-  stack.reserve(64);
+  WalkStack<Entry, 128> stack;
   stack.push_back({0, r.tMin, r.tMax, false});
   float tBest = r.tMax;
   while (!stack.empty()) {
-    Entry e = stack.back();
-    stack.pop_back();
+    const Entry e = stack.pop();
     if (e.t0 > tBest) continue;
     const BspTree::Node& n = nodes[size_t(e.node)];
     if (e.polygonsOnly) {
+      // Only where the ray, near the plane, comes within the box of the node's own pieces: a
+      // hit on one of their triangles elsewhere lies in a piece at another node, tested there.
+      float t0 = e.t0, t1 = std::min(e.t1, tBest);
+      if (!slabs.Clip(pieceBounds_[size_t(e.node)], t0, t1)) continue;
       tBest = visit(n);
       if (tBest == -kInf) return;
       continue;
     }
     float t0 = e.t0, t1 = std::min(e.t1, tBest);
     if (!slabs.Clip(n.bounds, t0, t1)) continue;
+    const float ds = n.plane.Distance(r.origin), dd = n.plane.n * r.dir;
+    // Most nodes see the whole interval on one side, beyond eps: go on to that child alone,
+    // without a division or the stack.
+    const float d0 = ds + t0 * dd, d1 = ds + t1 * dd;
+    if (std::min(d0, d1) > eps || std::max(d0, d1) < -eps) {
+      const int32_t child = d0 > 0.0f ? n.front : n.back;
+      if (child >= 0) stack.push_back({child, t0, t1, false});
+      continue;
+    }
     // Where the ray is within eps of the plane: [tp - slack, tp + slack]. The side the ray
     // leaves gets [t0, tp + slack], the side it enters [tp - slack, t1], so that a piece within
     // eps of the plane on either side is in range.
-    const float ds = n.plane.Distance(r.origin), dd = n.plane.n * r.dir;
     const float tp = -ds / dd, slack = eps / std::abs(dd);
     if (!std::isfinite(tp) || !std::isfinite(slack) || slack > t1 - t0) {
       // Along the plane, or within eps of it over the whole interval: decided by the middle.
@@ -100,13 +141,11 @@ void Walk(const BspTree& tree, const ray3& r, Visit&& visit) {
   }
 }
 
-}  // namespace
-
 std::optional<hit3> BspTree::Intersect(const ray3& r) const {
   std::optional<hit3> best;
   const WatertightRay w(r);
   const auto refs = TriangleRefs();
-  Walk(*this, r, [&](const Node& n) {
+  Walk(r, [&](const Node& n) {
     for (uint32_t i = n.firstTriangleRef; i < n.firstTriangleRef + n.triangleRefCount; ++i) {
       const uint32_t id = refs[i];
       // The full range for every triangle, as a loop over all of them would test it: the same
@@ -126,7 +165,7 @@ bool BspTree::IntersectP(const ray3& r) const {
   bool hit = false;
   const WatertightRay w(r);
   const auto refs = TriangleRefs();
-  Walk(*this, r, [&](const Node& n) {
+  Walk(r, [&](const Node& n) {
     for (uint32_t i = n.firstTriangleRef; i < n.firstTriangleRef + n.triangleRefCount; ++i) {
       if (gimbal::IntersectP(r, w, triangles_[refs[i]])) {
         hit = true;
@@ -153,12 +192,10 @@ std::optional<SphereContact> BspTree::Nearest(const point3& p, float maxDistance
   if (nodes_.empty() || !(maxDistance >= 0.0f)) return std::nullopt;
   float best2 = maxDistance == kInf ? kInf : maxDistance * maxDistance;
   std::optional<SphereContact> best;
-  std::vector<int32_t> stack;
-  stack.reserve(64);
+  WalkStack<int32_t, 128> stack;
   stack.push_back(0);
   while (!stack.empty()) {
-    const Node& n = nodes_[size_t(stack.back())];
-    stack.pop_back();
+    const Node& n = nodes_[size_t(stack.pop())];
     if (BoxDistance2(n.bounds, p) > best2) continue;
     for (uint32_t i = n.firstTriangleRef; i < n.firstTriangleRef + n.triangleRefCount; ++i) {
       const uint32_t id = triangleRefs_[i];

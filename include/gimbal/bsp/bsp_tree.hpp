@@ -155,6 +155,8 @@ class BspTree {
 
  private:
   void Order(const point3& eye, bool backToFront, std::vector<uint32_t>& out) const;
+  template <class Visit>
+  void Walk(const ray3& r, Visit&& visit) const;
 
   std::vector<Node> nodes_;
   std::vector<Polygon> polygons_;
@@ -162,6 +164,7 @@ class BspTree {
   std::vector<uint32_t> triangleRefs_;
   std::vector<triangle3> triangles_;
   std::vector<uint32_t> instanceFirstTriangle_;
+  std::vector<aabb3> pieceBounds_;  // per node: of its own pieces, with Epsilon()'s margin
   BspStats stats_;
   float epsilon_ = 0.0f;
 };
