@@ -59,6 +59,7 @@ bench: build data
 	./build/release/bench/gimbal_bench_raster
 	./build/release/bench/gimbal_bench_collide
 	./build/release/bench/gimbal_bench_sweep
+	./build/release/bench/gimbal_bench_bsp
 
 format:
 	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i

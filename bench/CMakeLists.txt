@@ -53,3 +53,13 @@ gimbal_warnings(gimbal_bench_sweep)
 if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.sweep_smoke COMMAND gimbal_bench_sweep --smoke)
 endif()
+
+# bench/bsp: the polygon BSP tree against the brute-force loop (the text's experiment), and its
+# build on the bunny and ctf_inyard.
+add_executable(gimbal_bench_bsp bsp_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_bsp PRIVATE gimbal::gimbal benchmark::benchmark)
+target_compile_definitions(gimbal_bench_bsp PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+gimbal_warnings(gimbal_bench_bsp)
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.bsp_smoke COMMAND gimbal_bench_bsp --smoke)
+endif()

@@ -73,9 +73,14 @@ int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
     const auto a = reporter.medians.find(r.numerator), b = reporter.medians.find(r.denominator);
     if (a == reporter.medians.end() || b == reporter.medians.end()) continue;
     const double ratio = a->second / b->second;
-    std::printf("  %-60s %7.3f", r.label.c_str(), ratio);
+    // Three decimals, or three significant digits (and the inverse) for ratios far below 1.
+    if (ratio >= 0.01) {
+      std::printf("  %-60s %7.3f", r.label.c_str(), ratio);
+    } else {
+      std::printf("  %-60s %7.3g (1/%.0f)", r.label.c_str(), ratio, 1.0 / ratio);
+    }
     if (r.target > 0.0)
-      std::printf("   (target <= %.2f: %s)", r.target, ratio <= r.target ? "met" : "NOT met");
+      std::printf("   (target <= %g: %s)", r.target, ratio <= r.target ? "met" : "NOT met");
     std::printf("\n");
   }
   return 0;
