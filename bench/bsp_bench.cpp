@@ -39,18 +39,6 @@ struct Experiment {
   std::vector<ray3> sample;  // the rays both sides trace
 };
 
-std::vector<triangle3> WorldTriangles(const Scene& s) {
-  std::vector<triangle3> out;
-  for (const Instance& inst : s.instances) {
-    const Mesh& m = s.meshes[size_t(inst.mesh)];
-    for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
-      out.emplace_back(m.positions[m.indices[t]] * inst.world,
-                       m.positions[m.indices[t + 1]] * inst.world,
-                       m.positions[m.indices[t + 2]] * inst.world);
-  }
-  return out;
-}
-
 const Experiment& TheExperiment() {
   static const Experiment e = [] {
     Experiment x;
@@ -61,7 +49,7 @@ const Experiment& TheExperiment() {
     s.instances.push_back({0, matrix4::Identity});
     s.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
     s.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
-    x.triangles = WorldTriangles(s);
+    x.triangles = s.WorldTriangles();
     x.tree = BspTree::Build(x.triangles);
     const int w = bench::Smoke() ? 160 : 640, h = bench::Smoke() ? 120 : 480;
     // The seed's camera: eye, target, horizontal field of view of 60 degrees.
@@ -126,11 +114,11 @@ const std::vector<Built>& BuildInputs() {
   static const std::vector<Built> inputs = [] {
     std::vector<Built> v;
     if (std::filesystem::exists(kBunny))
-      v.push_back({WorldTriangles(LoadMeshFile(kBunny)), "bunny"});
+      v.push_back({LoadMeshFile(kBunny).WorldTriangles(), "bunny"});
     Quake3Options o;
     o.loadTextures = false;
     if (std::filesystem::exists(kLevel.substr(0, kLevel.find(':'))))
-      v.push_back({WorldTriangles(LoadQuake3(kLevel, o)), "ctf_inyard"});
+      v.push_back({LoadQuake3(kLevel, o).WorldTriangles(), "ctf_inyard"});
     return v;
   }();
   return inputs;

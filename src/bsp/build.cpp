@@ -379,19 +379,14 @@ BspTree BspTree::Build(std::span<const triangle3> triangles, const BspOptions& o
 }
 
 BspTree BspTree::Build(const Scene& scene, const BspOptions& options) {
-  std::vector<triangle3> tris;
-  tris.reserve(scene.TriangleCount());
   std::vector<uint32_t> firsts;
+  uint32_t first = 0;
   for (const Instance& inst : scene.instances) {
-    firsts.push_back(uint32_t(tris.size()));
-    if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
-    const Mesh& m = scene.meshes[size_t(inst.mesh)];
-    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-      tris.emplace_back(m.positions[m.indices[t]] * inst.world,
-                        m.positions[m.indices[t + 1]] * inst.world,
-                        m.positions[m.indices[t + 2]] * inst.world);
-    }
+    firsts.push_back(first);
+    if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size())
+      first += uint32_t(scene.meshes[size_t(inst.mesh)].TriangleCount());
   }
+  const std::vector<triangle3> tris = scene.WorldTriangles();
   GIMBAL_CHECK(tris.size() < size_t(hit3::kNoId));
   BspTree tree = Build(tris, options);
   tree.instanceFirstTriangle_ = std::move(firsts);

@@ -78,6 +78,20 @@ size_t Scene::TriangleCount() const {
   return n;
 }
 
+std::vector<triangle3> Scene::WorldTriangles() const {
+  std::vector<triangle3> out;
+  out.reserve(TriangleCount());
+  for (const Instance& inst : instances) {
+    if (inst.mesh < 0 || size_t(inst.mesh) >= meshes.size()) continue;
+    const Mesh& m = meshes[size_t(inst.mesh)];
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
+      out.emplace_back(m.positions[m.indices[t]] * inst.world,
+                       m.positions[m.indices[t + 1]] * inst.world,
+                       m.positions[m.indices[t + 2]] * inst.world);
+  }
+  return out;
+}
+
 aabb3 Scene::Bounds() const {
   aabb3 b;
   for (const Instance& i : instances)

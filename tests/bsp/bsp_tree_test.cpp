@@ -43,23 +43,11 @@ const std::string kData = GIMBAL_DATA_DIR;
 const std::string kBunny = kData + "/usr/share/glmark2/models/bunny.obj";
 const std::string kMaps = kData + "/usr/share/games/openarena/baseoa/pak1-maps.pk3";
 
-std::vector<triangle3> Triangles(const Scene& s) {
-  std::vector<triangle3> out;
-  for (const Instance& inst : s.instances) {
-    const Mesh& m = s.meshes[size_t(inst.mesh)];
-    for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
-      out.emplace_back(m.positions[m.indices[t]] * inst.world,
-                       m.positions[m.indices[t + 1]] * inst.world,
-                       m.positions[m.indices[t + 2]] * inst.world);
-  }
-  return out;
-}
-
 std::vector<triangle3> MeshTriangles(const Mesh& m) {
   Scene s;
   s.meshes.push_back(m);
   s.instances.push_back({0, matrix4::Identity});
-  return Triangles(s);
+  return s.WorldTriangles();
 }
 
 // The closest hit over all triangles, ties to the lower id.
@@ -209,7 +197,7 @@ void CheckInvariants(const BspTree& tree) {
 
 TEST(BspTree, BunnyRaysEqualBruteForce) {
   if (!std::filesystem::exists(kBunny)) GTEST_SKIP() << "run scripts/fetch-data";
-  const std::vector<triangle3> tris = Triangles(LoadMeshFile(kBunny));
+  const std::vector<triangle3> tris = LoadMeshFile(kBunny).WorldTriangles();
   const BspTree tree = BspTree::Build(tris);
   const BspStats& s = tree.Stats();
   std::printf("  bunny: %zu triangles, %zu nodes, depth %zu, %zu splits, %.0f ms\n", s.polygonsIn,
@@ -224,7 +212,8 @@ TEST(BspTree, LevelRaysEqualBruteForce) {
   Quake3Options o;
   o.loadTextures = false;
   o.patchLevel = 4;
-  const std::vector<triangle3> tris = Triangles(LoadQuake3(kMaps + ":maps/ctf_inyard.bsp", o));
+  const std::vector<triangle3> tris =
+      LoadQuake3(kMaps + ":maps/ctf_inyard.bsp", o).WorldTriangles();
   const BspTree tree = BspTree::Build(tris);
   const BspStats& s = tree.Stats();
   std::printf("  ctf_inyard: %zu triangles, %zu nodes, depth %zu, %zu splits, %.0f ms\n",
@@ -446,7 +435,7 @@ TEST(BspTree, DegenerateInput) {
     Scene s;
     s.meshes.push_back(Sphere(10.0f, 16, 8));
     s.instances.push_back({0, matrix4::Translation({1e6f, -1e6f, 1e6f})});
-    const std::vector<triangle3> tris = Triangles(s);
+    const std::vector<triangle3> tris = s.WorldTriangles();
     const BspTree tree = BspTree::Build(tris);
     EXPECT_TRUE(std::isfinite(tree.Epsilon()));
     CheckInvariants(tree);

@@ -73,5 +73,22 @@ TEST(Scene, AppendReindexesAndPlacesTheOtherScene) {
   EXPECT_TRUE(ApproxEqual(a.lights[0].direction, point3(1, 0, 0), 1e-6f));
 }
 
+TEST(Scene, WorldTrianglesFollowInstancesInOrder) {
+  Scene s;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.indices = {0, 1, 2, 0, 2, 3};
+  s.meshes.push_back(m);
+  s.instances.push_back({0, matrix4::Identity});
+  s.instances.push_back({5, matrix4::Identity});  // no such mesh: skipped, as TriangleCount does
+  s.instances.push_back({0, matrix4::Translation({10, 0, 0})});
+  const std::vector<triangle3> t = s.WorldTriangles();
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_EQ(t.size(), s.TriangleCount());
+  EXPECT_EQ(t[1].c, point3(0, 0, 1));
+  EXPECT_EQ(t[2].a, point3(10, 0, 0));
+  EXPECT_EQ(t[3].c, point3(10, 0, 1));
+}
+
 }  // namespace
 }  // namespace gimbal

@@ -11,6 +11,7 @@
 #include "gimbal/math/color.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/math/point3.hpp"
+#include "gimbal/math/triangle3.hpp"
 #include "gimbal/scene/brushes.hpp"
 
 namespace gimbal {
@@ -138,6 +139,9 @@ struct Scene {
   void Append(Scene&& other, const matrix4& world = matrix4::Identity);
   size_t TriangleCount() const;  // over instances (each instance counts its mesh)
   aabb3 Bounds() const;          // of every instance in world space
+  // Every instance's triangles in world space, instance after instance, each mesh's in index
+  // order (what BSP trees and collision build from).
+  std::vector<triangle3> WorldTriangles() const;
 };
 
 }  // namespace gimbal
