@@ -82,7 +82,8 @@ gimbal_module(scene SOURCES
 gimbal_module(bsp SOURCES
   bsp/build.cpp
   bsp/query.cpp
-  bsp/bsp_file.cpp)
+  bsp/bsp_file.cpp
+  bsp/csg.cpp)
 # collide: collision tests between shapes, the broad phase for many bodies, swept spheres
 # through a level's brushes and the slide move.
 gimbal_module(collide SOURCES
