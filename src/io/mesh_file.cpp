@@ -6,10 +6,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
+#include <string>
 #include <system_error>
 #include <tuple>
 #include <utility>
@@ -412,6 +415,94 @@ Scene LoadMeshFile(const std::string& path, const MeshFileOptions& options, Mesh
   st.texturesMissing = cache.missing;
   if (stats != nullptr) *stats = std::move(st);
   return scene;
+}
+
+namespace {
+
+// Little-endian bytes of 32-bit values, whatever the host's order.
+void PutU32(std::string& out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(char((v >> (8 * i)) & 0xFFu));
+}
+void PutF32(std::string& out, float f) {
+  uint32_t v;
+  std::memcpy(&v, &f, 4);
+  PutU32(out, v);
+}
+
+// The file frame: z negated (mesh_file.hpp).
+point3 ToFile(const point3& p) { return {p.x, p.y, -p.z}; }
+
+std::string Obj(const Mesh& mesh) {
+  std::string out = "# written by gimbal\n";
+  char line[128];
+  const auto put = [&](const char* tag, const point3& p) {
+    std::snprintf(line, sizeof line, "%s %.9g %.9g %.9g\n", tag, double(p.x), double(p.y),
+                  double(p.z));
+    out += line;
+  };
+  for (const point3& p : mesh.positions) put("v", ToFile(p));
+  const bool normals = mesh.normals.size() == mesh.positions.size() && !mesh.normals.empty();
+  if (normals)
+    for (const point3& n : mesh.normals) put("vn", ToFile(n));
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const unsigned long a = mesh.indices[t] + 1ul, b = mesh.indices[t + 2] + 1ul,
+                        c = mesh.indices[t + 1] + 1ul;
+    if (normals)
+      std::snprintf(line, sizeof line, "f %lu//%lu %lu//%lu %lu//%lu\n", a, a, b, b, c, c);
+    else
+      std::snprintf(line, sizeof line, "f %lu %lu %lu\n", a, b, c);
+    out += line;
+  }
+  return out;
+}
+
+std::string Ply(const Mesh& mesh) {
+  const bool normals = mesh.normals.size() == mesh.positions.size() && !mesh.normals.empty();
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by gimbal\n";
+  out += "element vertex " + std::to_string(mesh.positions.size()) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  out += "element face " + std::to_string(mesh.indices.size() / 3) + "\n";
+  out += "property list uchar int vertex_indices\nend_header\n";
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const point3 p = ToFile(mesh.positions[i]);
+    PutF32(out, p.x);
+    PutF32(out, p.y);
+    PutF32(out, p.z);
+    if (normals) {
+      const point3 n = ToFile(mesh.normals[i]);
+      PutF32(out, n.x);
+      PutF32(out, n.y);
+      PutF32(out, n.z);
+    }
+  }
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    out.push_back(char(3));
+    PutU32(out, mesh.indices[t]);
+    PutU32(out, mesh.indices[t + 2]);
+    PutU32(out, mesh.indices[t + 1]);
+  }
+  return out;
+}
+
+}  // namespace
+
+void WriteMeshFile(const std::string& path, const Mesh& mesh) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  if (ext != ".obj" && ext != ".ply")
+    throw LoadError(path, "cannot write '" + ext + "' files: the extension must be .obj or .ply");
+  for (const uint32_t i : mesh.indices)
+    if (i >= mesh.positions.size())
+      throw LoadError(path, "index " + std::to_string(i) + " is out of range of the " +
+                                std::to_string(mesh.positions.size()) + " vertices");
+  if (mesh.indices.size() % 3 != 0 || mesh.indices.size() / 3 > uint64_t(INT32_MAX))
+    throw LoadError(path, "the index count is not a whole number of triangles");
+  const std::string bytes = ext == ".obj" ? Obj(mesh) : Ply(mesh);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw LoadError(path, "cannot open for writing");
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+  out.close();
+  if (!out) throw LoadError(path, "cannot write the file");
 }
 
 }  // namespace gimbal

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <set>
 #include <string>
@@ -14,6 +16,7 @@
 #include "gimbal/core/error.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/math/plane3.hpp"
+#include "gimbal/scene/primitives.hpp"
 
 namespace gimbal {
 namespace {
@@ -434,6 +437,66 @@ TEST(MeshFile, RefusesFilesOverOneGiB) {
   const std::string p = dir.Write("huge.obj", "v 0 0 0\n");
   std::filesystem::resize_file(p, (uintmax_t(1) << 30) + 1);  // sparse: no disk used
   ExpectLoadError(p, "1 GiB");
+}
+
+// A triangle as its three positions, turned so that the smallest comes first (same winding).
+using Corner = std::tuple<float, float, float>;
+using Tri = std::array<Corner, 3>;
+Tri Canonical(const point3& a, const point3& b, const point3& c) {
+  Tri t = {Corner{a.x, a.y, a.z}, Corner{b.x, b.y, b.z}, Corner{c.x, c.y, c.z}};
+  while (!(t[0] <= t[1] && t[0] <= t[2])) t = {t[1], t[2], t[0]};
+  return t;
+}
+std::map<Tri, int> Triangles(const Scene& scene) {
+  std::map<Tri, int> out;
+  for (const Instance& inst : scene.instances) {
+    const Mesh& m = scene.meshes[size_t(inst.mesh)];
+    for (size_t i = 0; i + 2 < m.indices.size(); i += 3)
+      ++out[Canonical(m.positions[m.indices[i]] * inst.world,
+                      m.positions[m.indices[i + 1]] * inst.world,
+                      m.positions[m.indices[i + 2]] * inst.world)];
+  }
+  return out;
+}
+
+TEST(MeshFile, WrittenFilesReadBackTheSameTriangles) {
+  TempDir dir("write");
+  Mesh sphere = Sphere(1.25f, 17, 9);  // with normals; odd counts, coordinates of every kind
+  Mesh box = Box({0.5f, 1.5f, 2.5f});
+  box.normals.clear();
+  for (const Mesh* m : {&sphere, &box}) {
+    Scene original;
+    original.meshes.push_back(*m);
+    original.instances.push_back({0, matrix4::Identity});
+    for (const char* name : {"out.obj", "OUT.PLY"}) {
+      const std::string path = dir.Path(name);
+      WriteMeshFile(path, *m);
+      const Scene back = LoadMeshFile(path);
+      // The same positions to the bit and the same windings (outward, as written).
+      EXPECT_EQ(Triangles(back), Triangles(original)) << name;
+      if (!m->normals.empty()) {
+        // Normals come back too (the reader keeps the file's): each is radial.
+        for (const Mesh& b : back.meshes)
+          for (size_t i = 0; i < b.positions.size(); ++i)
+            EXPECT_GT(b.normals[i] * b.positions[i].Normalized(), 0.999f) << name;
+      }
+    }
+  }
+}
+
+TEST(MeshFile, WritingRefusesOtherExtensionsAndBadIndices) {
+  TempDir dir("write_bad");
+  const Mesh box = Box({1, 1, 1});
+  EXPECT_THROW(WriteMeshFile(dir.Path("out.stl"), box), LoadError);
+  Mesh bad = box;
+  bad.indices[4] = 99;
+  try {
+    WriteMeshFile(dir.Path("bad.obj"), bad);
+    ADD_FAILURE() << "no LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("index 99 is out of range"), std::string::npos);
+  }
+  EXPECT_THROW(WriteMeshFile("/nonexistent/gimbal/out.ply", box), LoadError);
 }
 
 }  // namespace

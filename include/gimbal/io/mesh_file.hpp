@@ -65,6 +65,15 @@ struct MeshFileStats {
 Scene LoadMeshFile(const std::string& path, const MeshFileOptions& options = {},
                    MeshFileStats* stats = nullptr);
 
+// Writes `mesh` as a Wavefront OBJ (.obj) or a binary little-endian PLY (.ply), chosen by the
+// extension in any letter case: positions, the normals when the mesh has them, and triangles by
+// index (no texture coordinates, colours or materials). The file is in the right-handed frame
+// LoadMeshFile reads, the inverse of its conversion: z negated and each triangle (a, b, c)
+// written as (a, c, b), so that loading it gives back the same positions and the same windings.
+// Floats are written so that they read back to the same bits (OBJ: 9 significant digits). Throws
+// LoadError naming `path` for another extension, indices out of range, or a failed write.
+void WriteMeshFile(const std::string& path, const Mesh& mesh);
+
 // True for .obj .ply .3ds .gltf .glb .fbx .stl .dae .off, in any letter case.
 bool IsMeshFileExtension(const std::string& path);
 
