@@ -126,6 +126,8 @@ std::span<const Command> Commands() {
        SetupCollide},
       {"bsp", "Build a scene's polygon BSP tree into a .gbsp file, or print a file's statistics",
        SetupBsp},
+      {"csg", "Union, difference or intersection of two closed solids, written as OBJ or PLY",
+       SetupCsg},
   };
   return kCommands;
 }

@@ -57,6 +57,7 @@ std::span<const Command> Commands();
 // One per subcommand, defined in <name>_command.cpp.
 Action SetupBsp(CLI::App& app);
 Action SetupCollide(CLI::App& app);
+Action SetupCsg(CLI::App& app);
 Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);
 Action SetupRender(CLI::App& app);

@@ -80,6 +80,33 @@ if [[ -n $data ]]; then
   expect 2 "" collide "$lvl" --radius 1
   rm -rf "$moves"
 fi
+# gimbal csg: a unit cube against a cube file overlapping it by a corner; non-closed inputs fail.
+out=$(mktemp -d)
+cube='v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n'
+faces='f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\n'
+printf "$cube$faces"'f 4 1 5 8\n' > "$out/c.obj"
+printf "$cube$faces" > "$out/open.obj"  # one face missing
+expect 0 "" csg builtin:cube union "$out/c.obj" -o "$out/u.obj"
+v=$(grep -c '^v ' "$out/u.obj"); f=$(grep -c '^f ' "$out/u.obj")
+# Two cubes overlapping by an eighth of each: at least 15 corners and 24 triangles.
+[[ $v -ge 15 && $f -ge 24 && $f -le 500 ]] || { echo "FAIL: csg union wrote $v vertices, $f faces"; fail=1; }
+"$gimbal" info "$out/u.obj" | grep -Eq "^triangles +$f$" || { echo "FAIL: csg union does not read back"; fail=1; }
+expect 0 "" csg builtin:cube intersection "$out/c.obj" -o "$out/i.PLY"
+grep -aq '^element vertex 8$' "$out/i.PLY" && grep -aq '^element face 12$' "$out/i.PLY" ||
+  { echo "FAIL: csg intersection is not one box of 8 vertices and 12 triangles"; fail=1; }
+expect 0 "" csg builtin:cube difference builtin:cube -o "$out/e.obj"
+[[ $(grep -c '^f ' "$out/e.obj") == 0 ]] || { echo "FAIL: cube minus itself is not empty"; fail=1; }
+expect 1 "^gimbal: error: B \(.*open.obj\): not closed: edge .* shared by 1 triangle" \
+  csg builtin:cube difference "$out/open.obj" -o "$out/d.obj"
+expect 1 "^gimbal: error: A \(builtin:showcase\): not closed" csg builtin:showcase union builtin:cube -o "$out/d.obj"
+expect 1 "^gimbal: error: operation: 'xor'" csg builtin:cube xor builtin:cube -o "$out/d.obj"
+expect 1 "^gimbal: error: -o: .*must end in .obj or .ply" csg builtin:cube union builtin:cube -o "$out/d.stl"
+expect 1 "^gimbal: error: nowhere.obj" csg nowhere.obj union builtin:cube -o "$out/d.obj"
+expect 1 "^gimbal: error: .*d.obj" csg builtin:cube union builtin:cube -o /nonexistent-dir/d.obj
+expect 2 "" csg builtin:cube union builtin:cube
+expect 2 "" csg builtin:cube union -o "$out/d.obj"
+[[ ! -e $out/d.obj ]] || { echo "FAIL: a failed csg wrote its output"; fail=1; }
+rm -rf "$out"
 # gimbal render: usage errors, bad values, and a real render with its statistics.
 out=$(mktemp -d)
 expect 2 "" render builtin:cube
