@@ -707,10 +707,17 @@ Mesh Csg(std::span<const triangle3> a, std::span<const triangle3> b, CsgOperatio
   const point3 extent = box.Extent();
   const float size = std::max({extent.x, extent.y, extent.z});
   const float eps = std::max(1e-5f * size, 16.0f * Ulp(largest));
+  // Cuts decide "on the plane" within a finer tolerance than welding: a piece that is not cut
+  // because its vertices are within `cut` of a plane leaves its seam up to cut / sin(angle) off
+  // the other operand's, which welding and the T-junction pass (within eps) then absorb down to
+  // grazing angles of about 1/8 radian. (With eps for both, a sphere 48 x 24 against a box left
+  // one crack for FillCracks; a sphere against itself turned 0.05 about y, 570 open edges
+  // instead of 214.) It stays well above the rounding of split vertices.
+  const float cut = std::max(eps / 8.0f, 4.0f * Ulp(largest));
   stats.epsilon = eps;
 
-  const Tree treeA = BuildTree(piecesA, eps, 1);
-  const Tree treeB = BuildTree(piecesB, eps, 2);
+  const Tree treeA = BuildTree(piecesA, cut, 1);
+  const Tree treeB = BuildTree(piecesB, cut, 2);
   stats.nodesA = treeA.nodes.size();
   stats.nodesB = treeB.nodes.size();
   stats.depthA = treeA.depth;
@@ -721,20 +728,20 @@ Mesh Csg(std::span<const triangle3> a, std::span<const triangle3> b, CsgOperatio
   std::vector<Piece> kept, partB;
   switch (op) {
     case CsgOperation::Union:
-      Clip(treeB, piecesA, true, kEmpty, eps, kept);   // A: outside or same
-      Clip(treeA, piecesB, true, kEmpty, eps, partB);  // B: outside or same,
-      Clip(treeA, partB, false, kEmpty, eps, kept);    //    then not same
+      Clip(treeB, piecesA, true, kEmpty, cut, kept);   // A: outside or same
+      Clip(treeA, piecesB, true, kEmpty, cut, partB);  // B: outside or same,
+      Clip(treeA, partB, false, kEmpty, cut, kept);    //    then not same
       break;
     case CsgOperation::Intersection:
-      Clip(treeB, piecesA, false, kSolid, eps, kept);  // A: inside or same
-      Clip(treeA, piecesB, true, kSolid, eps, partB);  // B: inside or opposite,
-      Clip(treeA, partB, false, kSolid, eps, kept);    //    then not opposite
+      Clip(treeB, piecesA, false, kSolid, cut, kept);  // A: inside or same
+      Clip(treeA, piecesB, true, kSolid, cut, partB);  // B: inside or opposite,
+      Clip(treeA, partB, false, kSolid, cut, kept);    //    then not opposite
       break;
     case CsgOperation::Difference: {
-      Clip(treeB, piecesA, false, kEmpty, eps, kept);  // A: outside or opposite
+      Clip(treeB, piecesA, false, kEmpty, cut, kept);  // A: outside or opposite
       std::vector<Piece> inside;
-      Clip(treeA, piecesB, true, kSolid, eps, partB);  // B: inside or opposite,
-      Clip(treeA, partB, false, kSolid, eps, inside);  //    then not opposite; turned over
+      Clip(treeA, piecesB, true, kSolid, cut, partB);  // B: inside or opposite,
+      Clip(treeA, partB, false, kSolid, cut, inside);  //    then not opposite; turned over
       for (Piece& p : inside) {
         std::reverse(p.v.begin(), p.v.end());
         p.plane = p.plane.Flipped();

@@ -18,22 +18,24 @@
 // so coincident faces are kept once, from A, and faces that touch back to back vanish (two boxes
 // sharing a face: their union has no face inside, their intersection is empty).
 //
-// Closing the result: the pieces' vertices are welded within Epsilon() (a spatial hash), every
-// welded vertex lying on a piece's edge (within Epsilon(), strictly between its ends) is
+// Closing the result: the pieces' vertices are welded within the epsilon (a spatial hash), every
+// welded vertex lying on a piece's edge (within the epsilon, strictly between its ends) is
 // inserted into that edge, which resolves the T-junctions where one operand's pieces meet the
 // other's, a piece that then walks a vertex twice is cut into its loops and loops with no area
 // (two-vertex folds, what a zero-area sliver becomes) are dropped, and each piece is
 // triangulated as a fan from a corner that gives no zero-area triangle (from its centroid when
 // no corner does). Where a piece meets the other surface at a grazing angle, the two seams can
-// part by a little more than the epsilon (a vertex within it of a plane counts as on it) and
-// leave a thin crack: a small cycle of edges used only one way (within 100 epsilons) is closed
-// with the reversed cycle. Every edge of the result is then shared by exactly two triangles,
-// once each way (CsgStats::closed says whether it is). Known limit: two surfaces that cross
-// each other at grazing angles all over (a fine sphere against itself turned by a fraction of
-// a facet) leave cracks wider than that and CsgStats::closed false.
+// still part by more than the epsilon and leave a thin crack: a small cycle of edges used only
+// one way (within 100 epsilons) is closed with the reversed cycle. Every edge of the result is
+// then shared by exactly two triangles, once each way (CsgStats::closed says whether it is).
+// Known limit: surfaces that cross each other at grazing angles all over (a 48 x 24 sphere
+// against itself turned by 0.05 radian) leave about a hundred open or doubled edges, and
+// CsgStats::closed is false.
 //
-// Robustness: the epsilon is relative to the inputs' size and to the float spacing of their
-// largest coordinate, as BspTree's is. Building, clipping and every other pass use explicit
+// Robustness: the epsilon (CsgStats::epsilon) is relative to the inputs' size and to the float
+// spacing of their largest coordinate, as BspTree's is: max(1e-5 size, 16 ulp(largest)). The
+// cuts decide "on a plane" within an eighth of it (at least 4 ulp), so that seams cut at an
+// angle stay within it of each other. Building, clipping and every other pass use explicit
 // stacks and flat arrays: no recursion that input can deepen.
 //
 // Input: each operand must be closed and consistently oriented, with normals pointing out:
