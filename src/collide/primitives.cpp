@@ -73,9 +73,9 @@ V ClosestOnTriangle(V a, V b, V c, V p) {
   return best;
 }
 
-std::optional<SweepHit> FromContact(const std::optional<Contact>& c) {
+std::optional<SweepContact> FromContact(const std::optional<Contact>& c) {
   if (!c) return std::nullopt;
-  SweepHit h;
+  SweepContact h;
   h.t = 0.0f;
   h.normal = c->normal;
   h.point = c->point;
@@ -83,12 +83,12 @@ std::optional<SweepHit> FromContact(const std::optional<Contact>& c) {
   return h;
 }
 
-bool Finite(const SweepHit& h) {
+bool Finite(const SweepContact& h) {
   return std::isfinite(h.t) && IsFinite(h.normal) && IsFinite(h.point);
 }
 
-std::optional<SweepHit> Checked(const SweepHit& h) {
-  return Finite(h) ? std::optional<SweepHit>(h) : std::nullopt;
+std::optional<SweepContact> Checked(const SweepContact& h) {
+  return Finite(h) ? std::optional<SweepContact>(h) : std::nullopt;
 }
 
 // Unit direction in float; `fallback` (normalized, else +y) for a zero or non-finite one.
@@ -201,8 +201,8 @@ std::optional<Contact> Collide(const bSphere3& s, const aabb3& box) {
 
 // --- sweeps ------------------------------------------------------------------------------------
 
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphere3& other,
-                              const point3& otherMove) {
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const bSphere3& other,
+                                  const point3& otherMove) {
   if (!Valid(s) || !Valid(other) || !IsFinite(move) || !IsFinite(otherMove)) return std::nullopt;
   // In other's frame: s moves by move - otherMove from m = s.loc - other.loc.
   const V m = ToV(s.loc) - ToV(other.loc);
@@ -212,7 +212,7 @@ std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphe
   const double t = EntryTime(m, d, r);
   if (!(t <= 1.0)) return std::nullopt;
   const V at = m + d * t;  // s's centre relative to other's, at t
-  SweepHit h;
+  SweepContact h;
   h.t = float(t);
   h.normal = UnitOr(at, d * -1.0);  // two points (radius 0) meet head-on
   const V otherAt = ToV(other.loc) + ToV(otherMove) * t;
@@ -220,11 +220,11 @@ std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphe
   return Checked(h);
 }
 
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphere3& other) {
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const bSphere3& other) {
   return Sweep(s, move, other, point3::Zero);
 }
 
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const plane3& plane) {
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const plane3& plane) {
   if (!Valid(s) || !IsFinite(move) || !plane.IsValid() || !IsFinite(plane.n) ||
       !std::isfinite(plane.d))
     return std::nullopt;
@@ -236,14 +236,14 @@ std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const plane
   if (!(vn < 0.0)) return std::nullopt;
   const double t = (dist0 - r) / -vn;
   if (!(t <= 1.0)) return std::nullopt;
-  SweepHit h;
+  SweepContact h;
   h.t = float(t);
   h.normal = plane.n;
   h.point = ToP(ToV(s.loc) + ToV(move) * t - n * r);
   return Checked(h);
 }
 
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const triangle3& tri) {
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const triangle3& tri) {
   if (!Valid(s) || !IsFinite(move) || !IsFinite(tri.a) || !IsFinite(tri.b) || !IsFinite(tri.c))
     return std::nullopt;
   // In the frame of the sphere's start: the centre moves from the origin along d.
@@ -254,7 +254,7 @@ std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const trian
   const V n0 = ToV(tri.Normal());
   if (Dot(q0, q0) < r * r) {
     // Penetrating at the start: the static contact, from the double nearest point.
-    SweepHit h;
+    SweepContact h;
     h.normal = UnitOr(V{} - q0, n0);
     h.point = ToP(q0 + o);
     h.startOverlap = true;
@@ -308,7 +308,7 @@ std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const trian
   if (!(best <= 1.0)) return std::nullopt;
   const V at = d * best;
   const V q = ClosestOnTriangle(a, b, c, at);
-  SweepHit h;
+  SweepContact h;
   h.t = float(best);
   // A face hit's normal is the face's; an edge's or corner's points from the point touched to the
   // centre, or against the move for a point sphere (radius 0) that meets it.

@@ -270,7 +270,7 @@ TEST(CollidePrimitives, RaySphereMatchesReference) {
 
 // Compares a sweep with the reference first contact of f; returns false for a near-grazing case
 // (the path's closest approach within `graze` of touching), where either answer is right.
-bool CheckSweep(const std::optional<SweepHit>& hit, const std::function<double(double)>& f,
+bool CheckSweep(const std::optional<SweepContact>& hit, const std::function<double(double)>& f,
                 double graze, int i, const std::function<D3(double)>& refNormal) {
   const RefSweep ref = RefFirstContact(f);
   if (std::fabs(ref.minimum) < graze || std::fabs(f(0.0)) < graze) return false;
@@ -368,7 +368,7 @@ TEST(CollidePrimitives, SweptSphereTriangleMatchesReference) {
 bool AllFinite(const std::optional<Contact>& c) {
   return !c || (IsFinite(c->normal) && std::isfinite(c->depth) && IsFinite(c->point));
 }
-bool AllFinite(const std::optional<SweepHit>& h) {
+bool AllFinite(const std::optional<SweepContact>& h) {
   return !h || (std::isfinite(h->t) && h->t >= 0.0f && h->t <= 1.0f && IsFinite(h->normal) &&
                 IsFinite(h->point));
 }

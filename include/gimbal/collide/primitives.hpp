@@ -32,7 +32,7 @@ struct Contact {
 };
 
 // The first contact of a sphere moving from s.loc to s.loc + move.
-struct SweepHit {
+struct SweepContact {
   float t = 0.0f;  // in [0, 1]: the sphere's centre is then s.loc + move * t
   point3 normal;   // unit, from the obstacle towards the centre at t
   point3 point;    // the obstacle's point touched at t
@@ -67,15 +67,15 @@ std::optional<Contact> Collide(const bSphere3& s, const aabb3& box);
 // Swept spheres: the first t in [0, 1] at which the moving sphere touches the obstacle, computed
 // in double precision. A zero move hits only when the sphere starts overlapping. Empty when the
 // path never touches it.
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphere3& other);
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const bSphere3& other);
 // Both spheres moving over the same time step: s by `move`, other by `otherMove`. The hit's point
 // and normal are where they touch at t (other then at other.loc + otherMove * t).
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const bSphere3& other,
-                              const point3& otherMove);
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const bSphere3& other,
+                                  const point3& otherMove);
 // Against the solid half-space behind the plane, as Collide has it.
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const plane3& plane);
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const plane3& plane);
 // Against a two-sided triangle: its face, its three edges and its three corners. A degenerate
 // triangle is its segment or point.
-std::optional<SweepHit> Sweep(const bSphere3& s, const point3& move, const triangle3& tri);
+std::optional<SweepContact> Sweep(const bSphere3& s, const point3& move, const triangle3& tri);
 
 }  // namespace gimbal
