@@ -21,6 +21,8 @@
 #include <cstring>
 #include <limits>
 
+#include "sweep_finish.hpp"
+
 namespace gimbal {
 namespace {
 
@@ -593,26 +595,13 @@ SweepHit BrushTracer::Sweep(const point3& from, const point3& to, float radius) 
     return out;
   }
   if (best.t > 1.0) return out;
-  out.hit = true;
-  out.touchFraction = best.t;
-  out.normal = P3(best.normal);
-  // Back off along the sweep so that the gap along the normal is kSweepBackoff, stepping back
-  // at most twice that along the sweep.
-  const double len = std::sqrt(Dot(dir, dir));
-  if (len > 0) {
-    const double cosine = std::max(-Dot(best.normal, dir) / len, 0.5);
-    const double back = kSweepBackoff / cosine / len;
-    const double f = std::max(0.0, best.t - back);
-    out.fraction = static_cast<float>(f);
-    out.point = P3(a + dir * f);
-  } else {
-    out.fraction = 0.0f;
-    out.point = from;
-  }
+  const double av[3] = {a.x, a.y, a.z}, dv[3] = {dir.x, dir.y, dir.z},
+               nv[3] = {best.normal.x, best.normal.y, best.normal.z};
+  detail::FinishSweep(out, from, av, dv, best.t, nv);
   return out;
 }
 
-SlideStep SlideMove(const BrushTracer& tracer, const point3& start, const point3& velocity,
+SlideStep SlideMove(const SphereTracer& tracer, const point3& start, const point3& velocity,
                     float radius, float seconds, int maxBumps) {
   SlideStep out;
   out.end = start;

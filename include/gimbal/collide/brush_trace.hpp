@@ -54,18 +54,32 @@ struct TracerStats {
   size_t patchTriangles = 0;  // non-degenerate solid patch triangles
 };
 
-class BrushTracer {
+// What the slide move needs of a world: the first contact of a swept sphere, with the
+// meaning of SweepHit above (kSweepBackoff, kSweepSkin). BrushTracer and MeshTracer
+// (mesh_trace.hpp) are two; Sweep must be safe to call from several threads at once.
+class SphereTracer {
+ public:
+  virtual ~SphereTracer() = default;
+  virtual SweepHit Sweep(const point3& from, const point3& to, float radius) const = 0;
+
+ protected:
+  SphereTracer() = default;
+  SphereTracer(const SphereTracer&) = default;
+  SphereTracer& operator=(const SphereTracer&) = default;
+};
+
+class BrushTracer : public SphereTracer {
  public:
   // Reads `scene.collision` (and, for CollideWorld::All, the patch triangles of its mesh) and
   // copies what it needs: the scene may go away afterwards.
   explicit BrushTracer(const Scene& scene, CollideWorld world = CollideWorld::All);
-  ~BrushTracer();
+  ~BrushTracer() override;
   BrushTracer(BrushTracer&&) noexcept;
   BrushTracer& operator=(BrushTracer&&) noexcept;
 
   // The first contact of the sphere moving from `from` to `to`. A negative or non-finite radius
   // is treated as 0; non-finite points give a free move (fraction 1, hit false).
-  SweepHit Sweep(const point3& from, const point3& to, float radius) const;
+  SweepHit Sweep(const point3& from, const point3& to, float radius) const override;
 
   const TracerStats& Stats() const;
   // Every solid brush's faces as triangles (fans of its face polygons), front facing outward,
@@ -81,14 +95,15 @@ class BrushTracer {
 // it touches it stops at the contact, its velocity loses the part into the surface (into two
 // surfaces: it keeps only the part along their crease; three stop it) and it goes on with the
 // time left, up to `maxBumps` contacts. It never ends in solid and never passes through a
-// wall: it only moves along sweeps that found no contact before their end.
+// wall: it only moves along sweeps that found no contact before their end. Any SphereTracer
+// will do: the brushes of a level or a mesh's polygon BSP.
 struct SlideStep {
   point3 end;
   point3 velocity;           // after clipping, for the next step
   std::vector<point3> hits;  // the centre at each contact, in order
   bool startSolid = false;   // the body started in solid and did not move
 };
-SlideStep SlideMove(const BrushTracer& tracer, const point3& start, const point3& velocity,
+SlideStep SlideMove(const SphereTracer& tracer, const point3& start, const point3& velocity,
                     float radius, float seconds, int maxBumps = 4);
 
 }  // namespace gimbal
