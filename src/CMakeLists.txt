@@ -91,7 +91,8 @@ gimbal_module(collide SOURCES
   collide/primitives.cpp
   collide/broad_phase.cpp
   # swept spheres through a level's brushes, the slide move
-  collide/brush_trace.cpp)
+  collide/brush_trace.cpp
+  collide/mesh_trace.cpp)
 # shade: what every renderer shares (lighting, texture sampling, the view, images).
 gimbal_module(shade SOURCES
   shade/image.cpp

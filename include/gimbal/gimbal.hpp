@@ -4,6 +4,7 @@
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/collide/broad_phase.hpp"
 #include "gimbal/collide/brush_trace.hpp"
+#include "gimbal/collide/mesh_trace.hpp"
 #include "gimbal/collide/primitives.hpp"
 #include "gimbal/core/check.hpp"
 #include "gimbal/core/cpu.hpp"
