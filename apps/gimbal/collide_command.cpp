@@ -1,7 +1,8 @@
 // `gimbal collide SCENE --radius R --moves FILE [--slide] [--world brushes|all] [--out FILE]`:
-// swept spheres (or, with --slide, the slide move) through a Quake III level, one JSON object a
-// line for each move of FILE (`x0 y0 z0 x1 y1 z1` a line, in the world frame of `gimbal info`
-// and `gimbal render`).
+// swept spheres (or, with --slide, the slide move) through a Quake III level's brushes or,
+// for any other scene (a mesh, a scene file, builtin:NAME), through the polygon BSP of its world
+// triangles; one JSON object a line for each move of FILE (`x0 y0 z0 x1 y1 z1` a line, in the
+// world frame of `gimbal info` and `gimbal render`).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,7 +14,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/collide/brush_trace.hpp"
+#include "gimbal/collide/mesh_trace.hpp"
 #include "gimbal/io/load_scene.hpp"
 
 namespace gimbal::cli {
@@ -80,12 +83,15 @@ int Run(const Options& o) {
   load.quake3.loadTextures = false;
   SceneLoadReport report;
   const Scene scene = LoadScene(o.scene, load, &report);
-  if (report.format != "quake3")
-    throw Failure(o.scene +
-                  ": gimbal collide needs a Quake III level for now (a mesh's solid space comes "
-                  "with the polygon BSP)");
   const std::vector<Move> moves = ReadMoves(o.moves);
-  const BrushTracer tracer(scene, o.world);
+  // A level collides with its brushes (and patches); anything else with its triangles, through
+  // their polygon BSP: solid inside when the mesh is closed, a surface only when it is not.
+  std::unique_ptr<SphereTracer> tracer;
+  if (report.format == "quake3") {
+    tracer = std::make_unique<BrushTracer>(scene, o.world);
+  } else {
+    tracer = std::make_unique<MeshTracer>(BspTree::Build(scene));
+  }
 
   std::FILE* out = stdout;
   if (!o.out.empty()) {
@@ -95,7 +101,7 @@ int Run(const Options& o) {
   for (const Move& m : moves) {
     std::string line;
     if (!o.slide) {
-      const SweepHit h = tracer.Sweep(m.from, m.to, o.radius);
+      const SweepHit h = tracer->Sweep(m.from, m.to, o.radius);
       line = "{\"fraction\": " + Num(h.fraction) + ", \"point\": " + Vec(h.point) +
              ", \"normal\": " + Vec(h.normal) +
              ", \"start_solid\": " + (h.startSolid ? "true" : "false") + "}";
@@ -105,7 +111,7 @@ int Run(const Options& o) {
       std::vector<point3> path = {p};
       size_t bumps = 0;
       for (int step = 0; step < kSlideSteps; ++step) {
-        const SlideStep s = SlideMove(tracer, p, v, o.radius, 1.0f / kSlideSteps);
+        const SlideStep s = SlideMove(*tracer, p, v, o.radius, 1.0f / kSlideSteps);
         if (s.startSolid) break;
         path.insert(path.end(), s.hits.begin(), s.hits.end());
         bumps += s.hits.size();
@@ -132,7 +138,12 @@ int Run(const Options& o) {
 
 Action SetupCollide(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("scene", o->scene, "A Quake III level: level.bsp or pak.pk3:maps/level.bsp")
+  app.add_option("scene", o->scene,
+                 "A Quake III level (level.bsp or pak.pk3:maps/level.bsp): its solid brushes; or "
+                 "any other scene (a mesh, a scene file, builtin:NAME): the polygon BSP of its "
+                 "triangles, whose inside is solid when the mesh is closed (every edge shared by "
+                 "two triangles); an open mesh is a surface only, and start_solid then comes "
+                 "only from the sphere overlapping it")
       ->required();
   app.add_option("--radius", o->radius, "The sphere's radius (0: a ray)")
       ->required()
@@ -143,7 +154,9 @@ Action SetupCollide(CLI::App& app) {
       ->required();
   app.add_flag("--slide", o->slide,
                "Slide for one second in steps of 1/60 s instead of sweeping to the first contact");
-  app.add_option("--world", o->world, "brushes (the world's solid brushes) or all (with patches)")
+  app.add_option(
+         "--world", o->world,
+         "brushes (the world's solid brushes) or all (with patches); a Quake III level's only")
       ->transform(Choice({"brushes", "all"}))  // CollideWorld's order
       ->default_str("all");
   app.add_option("--patch-level", o->patchLevel, "Quake III patch tessellation (1..64)")

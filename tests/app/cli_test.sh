@@ -70,7 +70,6 @@ if [[ -n $data ]]; then
   expect 1 "^gimbal: error: .*bad.txt: line 2: expected six" collide "$lvl" --radius 1 --moves "$moves/bad.txt"
   printf '1 2 3 4 5 nan\n' > "$moves/nan.txt"
   expect 1 "^gimbal: error: .*nan.txt: line 1" collide "$lvl" --radius 1 --moves "$moves/nan.txt"
-  expect 1 "^gimbal: error: .*needs a Quake III level" collide builtin:cube --radius 1 --moves "$moves/m.txt"
   expect 1 "^gimbal: error: --radius" collide "$lvl" --radius -1 --moves "$moves/m.txt"
   expect 1 "^gimbal: error: --radius" collide "$lvl" --radius 1e40 --moves "$moves/m.txt"
   expect 1 "^gimbal: error: --world" collide "$lvl" --radius 1 --moves "$moves/m.txt" --world some
@@ -107,6 +106,23 @@ expect 2 "" csg builtin:cube union builtin:cube
 expect 2 "" csg builtin:cube union -o "$out/d.obj"
 [[ ! -e $out/d.obj ]] || { echo "FAIL: a failed csg wrote its output"; fail=1; }
 rm -rf "$out"
+# gimbal collide on a closed mesh (builtin:cube, the box of half side 0.5 at the origin), through
+# its polygon BSP: onto the top (touch at y = 0.75, t = 0.3125, backed off 0.125), from inside
+# (start solid, out through +x, the nearest face), onto the +x face; then a slide down and along
+# the top.
+moves=$(mktemp -d)
+printf '0 2 0 0 -2 0\n0.3 0 0 0 0 0\n2 0.1 0.1 -2 0.1 0.1\n' > "$moves/m.txt"
+got=$("$gimbal" collide builtin:cube --radius 0.25 --moves "$moves/m.txt")
+want='{"fraction": 0.28125, "point": [0, 0.875, 0], "normal": [0, 1, 0], "start_solid": false}
+{"fraction": 0, "point": [0.3, 0, 0], "normal": [1, 0, 0], "start_solid": true}
+{"fraction": 0.28125, "point": [0.875, 0.1, 0.1], "normal": [1, 0, 0], "start_solid": false}'
+[[ $got == "$want" ]] || { echo "FAIL: collide builtin:cube printed '$got'"; fail=1; }
+printf '0 2 0 3 -6 0\n' > "$moves/s.txt"
+got=$("$gimbal" collide builtin:cube --radius 0.25 --moves "$moves/s.txt" --slide)
+grep -Eq '^\{"end": \[2\.99999[0-9]*, 0\.8000[0-9]*, 0\], "path": \[.*\], "bumps": 1\}$' <<<"$got" ||
+  { echo "FAIL: collide builtin:cube --slide printed '$got'"; fail=1; }
+expect 1 "^gimbal: error: .*nowhere.txt: cannot open" collide builtin:cube --radius 1 --moves "$moves/nowhere.txt"
+rm -rf "$moves"
 # gimbal render: usage errors, bad values, and a real render with its statistics.
 out=$(mktemp -d)
 expect 2 "" render builtin:cube
