@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -753,9 +754,25 @@ void RandomSlides(CollideWorld world, int count) {
   EXPECT_GT(bumps, moves);
 }
 
+// GIMBAL_TEST_SLIDES=N runs N random slides through the brushes instead of kSlideMoves (issue
+// #13 asks for a million: GIMBAL_TEST_SLIDES=1000000, 380 s of one core in release). The count
+// is printed.
+int SlideMovesWanted() {
+  const char* env = std::getenv("GIMBAL_TEST_SLIDES");
+  if (env == nullptr || *env == '\0') return kSlideMoves;
+  char* end = nullptr;
+  const long n = std::strtol(env, &end, 10);
+  if (*end != '\0' || n <= 0 || n > 100'000'000) {
+    ADD_FAILURE() << "GIMBAL_TEST_SLIDES='" << env << "' is not a count in 1..100000000";
+    return kSlideMoves;
+  }
+  std::printf("GIMBAL_TEST_SLIDES: %ld moves\n", n);
+  return static_cast<int>(n);
+}
+
 // Patch triangles have no inside: for them the smaller sphere's sweep is the check.
 TEST(SlideMove, RandomMovesStayOutOfSolidAndCrossNoWall) {
-  RandomSlides(CollideWorld::Brushes, kSlideMoves);
+  RandomSlides(CollideWorld::Brushes, SlideMovesWanted());
 }
 TEST(SlideMove, RandomMovesAmongPatchesCrossNoSurface) {
   RandomSlides(CollideWorld::All, kSlideMoves / 4);
