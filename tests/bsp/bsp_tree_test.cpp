@@ -297,7 +297,7 @@ TEST(BspTree, SphereContactsAgreeWithNearestPointOverEveryTriangle) {
     std::mt19937 gen(8);
     std::uniform_real_distribution<float> u(-2.5f, 2.5f), rad(0.0f, 0.8f);
     int touching = 0, insideCount = 0;
-    for (int i = 0; i < (kSanitized ? 300 : 2000); ++i) {
+    for (int i = 0; i < 2000; ++i) {  // cheap: the full count under the sanitizers too
       const bSphere3 s(point3(u(gen), u(gen), u(gen)), i % 10 == 0 ? 0.0f : rad(gen));
       uint32_t nearest = 0;
       const float dist = BruteDistance(tris, s.loc, &nearest);
