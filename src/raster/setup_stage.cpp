@@ -39,6 +39,7 @@ void Renderer::Impl::Place(Chunk& chunk, int32_t material, const TriSetup& geome
     t.v0 = nullptr;
     chunk.fixups.push_back({local, i0});
   }
+  if (!options.depthTest) t.z0 = t.zA = t.zB = 0.0f;  // RenderOptions::depthTest
   t.material = material;
   t.opaque = t.noSpecular = false;
   if constexpr (detail::kHasRecord<Model>) {  // before t is stored: the record may set its flags

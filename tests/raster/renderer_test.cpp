@@ -578,6 +578,112 @@ TEST(Renderer, DepthTestKeepsTheNearestWhateverTheOrderAndWritesD3DDepth) {
   }
 }
 
+TEST_P(RendererAtEveryLevel, WithoutTheDepthTestTheLastTriangleDrawnCovers) {
+  // A near red quad and a far green one, both covering the centre: with the depth test off the
+  // one drawn last shows, whichever is nearer, in every shading model (flat and Gouraud take
+  // AVX2's plain path, the others the visibility buffer's), also when the near one is a cut-out
+  // whose holes show what was drawn before. The depth output is 0 where anything was drawn.
+  Texture holes;
+  holes.levels.resize(1);
+  holes.levels[0].width = 2;
+  holes.levels[0].height = 1;
+  holes.levels[0].texels = {0x000000FFu, 0xFFFFFFFFu};  // transparent red, opaque white
+  holes.wrapU = holes.wrapV = WrapMode::Clamp;
+  holes.BuildMips();
+  Material red, green;
+  red.emissive = color4(1, 0, 0, 1);
+  green.emissive = color4(0, 1, 0, 1);
+  for (int cutOut = 0; cutOut < 2; ++cutOut) {
+    if (cutOut == 1) {
+      red.emissive = color4(1, 1, 1, 1);
+      red.diffuseTexture = 0;
+      red.alphaTest = true;
+    }
+    for (int order = 0; order < 2; ++order) {
+      Scene s;
+      s.textures.push_back(holes);
+      s.meshes.push_back(Plane(8, 8, 1, 1, 0));
+      s.meshes.push_back(Plane(12, 12, 1, 1, 1));
+      s.materials = {red, green};
+      const matrix4 face = matrix4::XRot(-kPi / 2.0f);
+      const Instance nearQuad{0, face * matrix4::Translation(point3(0, 0, 4))};
+      const Instance farQuad{1, face * matrix4::Translation(point3(0, 0, 7))};
+      s.instances = order == 0 ? std::vector<Instance>{nearQuad, farQuad}
+                               : std::vector<Instance>{farQuad, nearQuad};
+      s.ambient = color4(0, 0, 0, 1);
+      for (Shading sh : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+        RenderOptions o = Options(sh);
+        o.simd = GetParam();
+        o.depthTest = false;
+        Image img;
+        ImageF depth;
+        Renderer(o).Render(s, MakeView(FrontCamera(), kW, kH), img, &depth);
+        const std::string what = "cut-out " + std::to_string(cutOut) + ", order " +
+                                 std::to_string(order) + ", shading " + std::to_string(int(sh));
+        SCOPED_TRACE(what);
+        // The far quad covers columns 12 to 148, the near one the whole view; the cut-out's
+        // texture is opaque white right of u = 3/4 (x = 140), transparent left of 1/4 (x = 20).
+        const uint32_t centre = img.At(140, kH / 2);
+        if (order == 0) {
+          ExpectPixel(centre, 0, 1, 0);  // far, drawn last, over near
+        } else {
+          ExpectPixel(centre, 1, cutOut == 1 ? 1 : 0, cutOut == 1 ? 1 : 0);
+        }
+        // Left of the centre the cut-out is transparent: the far quad drawn first shows through.
+        if (cutOut == 1 || order == 0) ExpectPixel(img.At(20, kH / 2), 0, 1, 0);
+        EXPECT_EQ(depth.At(kW / 2, kH / 2), 0.0f);
+        if (cutOut == 0) {
+          EXPECT_EQ(depth.At(0, 0), 0.0f);  // the near quad covers the corner
+        } else {
+          EXPECT_EQ(depth.At(0, 0), 1.0f);  // the cut-out's hole, nothing else there
+        }
+      }
+    }
+  }
+}
+
+TEST(Renderer, WithoutTheDepthTestSubmissionOrderHoldsAcrossChunksAndThreads) {
+  // One mesh of a near plane of 2 x 96 x 96 triangles (more than one setup chunk's worth)
+  // followed by a far one: the far plane covers the near one everywhere it reaches, for any
+  // thread count; with the depth test on, the near one does.
+  Mesh nearPlane = Plane(8, 8, 96, 96, 0), farPlane = Plane(4, 4, 3, 3, 1);
+  ASSERT_GT(nearPlane.TriangleCount(), size_t(8192));
+  Mesh both = nearPlane;
+  const matrix4 nearAt = matrix4::XRot(-kPi / 2.0f) * matrix4::Translation(point3(0, 0, 4));
+  const matrix4 farAt = matrix4::XRot(-kPi / 2.0f) * matrix4::Translation(point3(0, 0, 7));
+  for (point3& p : both.positions) p = p * nearAt;
+  for (point3& n : both.normals) n = point3(0, 0, -1);
+  const auto base = static_cast<uint32_t>(both.positions.size());
+  for (const point3& p : farPlane.positions) both.positions.push_back(p * farAt);
+  for (size_t i = 0; i < farPlane.positions.size(); ++i) both.normals.push_back(point3(0, 0, -1));
+  both.uv0.insert(both.uv0.end(), farPlane.uv0.begin(), farPlane.uv0.end());
+  both.uv1.clear();
+  const auto firstFar = static_cast<uint32_t>(both.TriangleCount());
+  for (uint32_t i : farPlane.indices) both.indices.push_back(base + i);
+  both.ranges = {{0, firstFar * 3, 0},
+                 {firstFar * 3, static_cast<uint32_t>(farPlane.indices.size()), 1}};
+  Material red, green;
+  red.emissive = color4(1, 0, 0, 1);
+  green.emissive = color4(0, 1, 0, 1);
+  Scene s;
+  s.meshes.push_back(both);
+  s.materials = {red, green};
+  s.instances.push_back({0, matrix4::Identity});
+  s.ambient = color4(0, 0, 0, 1);
+  for (int threads : {1, 3}) {
+    for (bool depthTest : {false, true}) {
+      RenderOptions o = Options(Shading::Gouraud, threads);
+      o.depthTest = depthTest;
+      Image img;
+      Renderer(o).Render(s, MakeView(FrontCamera(), kW, kH), img);
+      SCOPED_TRACE("threads " + std::to_string(threads) + ", depth test " +
+                   std::to_string(int(depthTest)));
+      ExpectPixel(img.At(kW / 2, kH / 2), depthTest ? 1 : 0, depthTest ? 0 : 1, 0);
+      ExpectPixel(img.At(2, 2), 1, 0, 0);  // the near plane alone
+    }
+  }
+}
+
 TEST(Renderer, TexturesArePerspectiveCorrect) {
   // A floor textured with a gradient along its depth: the red channel reads back v, which must
   // match the ray-plane intersection (screen-linear interpolation would be off by far more).
@@ -740,6 +846,48 @@ TEST(Renderer, SameImageForAnyThreadCount) {
         streamed[stats.streamingStores ? 1 : 0] = true;
       }
       EXPECT_TRUE(streamed[0] && streamed[1]);
+    }
+  }
+}
+
+TEST_P(RendererSimd, WithoutTheDepthTestSimdTilesGiveTheScalarReferenceBytes) {
+  // The showcase, textured with cut-outs, without culling (back faces drawn over front ones)
+  // and with the depth test off: every tile path draws in submission order, the same bytes.
+  Scene s = MakeBuiltinScene("showcase");
+  Texture checker;
+  checker.levels.resize(1);
+  checker.levels[0].width = 64;
+  checker.levels[0].height = 32;
+  for (uint32_t i = 0; i < 64 * 32; ++i)
+    checker.levels[0].texels.push_back((i % 4 == 1 ? 0x40000000u : 0xFF000000u) | (i * 0x0705F3u));
+  checker.BuildMips();
+  s.textures.push_back(checker);
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    if (i % 2 == 0) s.materials[i].diffuseTexture = static_cast<int>(s.textures.size()) - 1;
+    s.materials[i].alphaTest = i % 4 == 0;
+  }
+  for (Mesh& m : s.meshes)
+    for (uv2& uv : m.uv0) uv = {uv.u * 9.0f, uv.v * 7.0f};
+  for (Shading sh : {Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Normals}) {
+    for (bool textures : {true, false}) {
+      RenderOptions o = Options(sh, 2);
+      o.width = 301;
+      o.height = 163;
+      o.textures = textures;
+      o.cull = CullMode::None;
+      o.depthTest = false;
+      Image scalar;
+      ExpectSimdGivesScalarBytes(GetParam(), s, MakeView(s.cameras.front(), o.width, o.height), o,
+                                 true,
+                                 "shading " + std::to_string(int(sh)) + ", textures " +
+                                     std::to_string(int(textures)) + ", ",
+                                 scalar);
+      // And unlike the z-buffered image: back faces and far triangles drawn later show.
+      RenderOptions z = o;
+      z.depthTest = true;
+      Image zbuffered;
+      Renderer(z).Render(s, MakeView(s.cameras.front(), o.width, o.height), zbuffered);
+      EXPECT_NE(zbuffered.pixels, scalar.pixels);
     }
   }
 }
