@@ -78,9 +78,10 @@ gimbal_module(scene SOURCES
   scene/primitives.cpp
   scene/teapot.cpp
   scene/builtin.cpp)
-# bsp: polygon BSP trees and their queries.
+# bsp: polygon BSP trees, their queries and file, the painter's piece mesh, CSG.
 gimbal_module(bsp SOURCES
   bsp/build.cpp
+  bsp/painter.cpp
   bsp/query.cpp
   bsp/bsp_file.cpp
   bsp/csg.cpp)
