@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "gimbal/bsp/bsp_tree.hpp"
+#include "gimbal/bsp/painter.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/io/load_scene.hpp"
 #include "gimbal/raster/renderer.hpp"
@@ -41,7 +43,11 @@ struct Options {
   int threads = 0, frames = 1, patchLevel = Quake3Options{}.patchLevel;
   float overbright = Quake3Options{}.overbright;
   bool noTextures = false, noLocalViewer = false;
+  int order = 0;  // kOrderNames
 };
+
+// --order: the z-buffer, or the painter's algorithm through a BSP tree (bsp/painter.hpp).
+const std::vector<std::string> kOrderNames = {"zbuffer", "bsp"};
 
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> parts;
@@ -147,6 +153,19 @@ int Run(const Options& o) {
   load.quake3.loadTextures = !o.noTextures;
   SceneLoadReport report;
   const Scene scene = LoadScene(o.scene, load, &report);
+  const bool painter = o.order == 1;
+  // --order bsp: the tree and its piece mesh once per run; the order per frame, timed with it.
+  BspTree tree;
+  PainterMesh pieces;
+  double bspMs = 0.0;
+  if (painter) {
+    const auto t0 = std::chrono::steady_clock::now();
+    tree = BspTree::Build(scene);
+    pieces = PainterMesh::Build(scene, tree);
+    bspMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const Scene& drawn = painter ? pieces.scene : scene;
 
   // The camera: the scene's first, or one framing its bounds; options override its fields.
   Camera camera = !scene.cameras.empty() ? scene.cameras.front()
@@ -181,12 +200,15 @@ int Run(const Options& o) {
   ro.threads = o.threads;
   ro.textures = !o.noTextures;
   ro.lighting.localViewer = !o.noLocalViewer;
+  ro.depthTest = !painter;
   const View view = MakeView(camera, width, height);
 
   Image sheet(width * static_cast<int>(models.size()), height);
   ImageF depth;
   std::vector<double> frameMs;
   std::array<std::vector<double>, 3> stageMs;  // vertex, setup, tiles: per frame
+  std::vector<double> orderMs;                 // --order bsp: the back-to-front list
+  std::vector<uint32_t> order;
   RenderStats stats;
   int threads = 0;
   for (size_t m = 0; m < models.size(); ++m) {
@@ -196,7 +218,13 @@ int Run(const Options& o) {
     Image image;
     for (int f = 0; f < o.frames; ++f) {
       const auto t0 = std::chrono::steady_clock::now();
-      renderer.Render(scene, view, lights, ambient, image,
+      if (painter) {
+        pieces.Order(tree, camera.eye, order);
+        orderMs.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+      }
+      renderer.Render(drawn, view, lights, ambient, image,
                       m == 0 && !o.depthOut.empty() ? &depth : nullptr, &stats);
       const auto t1 = std::chrono::steady_clock::now();
       frameMs.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
@@ -217,7 +245,7 @@ int Run(const Options& o) {
               o.out.c_str(), sheet.width, height, shadingText.c_str(), scene.TriangleCount(),
               threads, best, median);
   if (!o.stats.empty()) {
-    const nlohmann::json j = {
+    nlohmann::json j = {
         {"scene", o.scene},
         {"shading", shadingText},
         {"triangles", scene.TriangleCount()},
@@ -239,7 +267,15 @@ int Run(const Options& o) {
         {"frame_ms_best", best},
         {"frame_ms_median", median},
         {"load_ms", report.seconds * 1000.0},
+        {"order", kOrderNames[size_t(o.order)]},
     };
+    if (painter) {
+      j["bsp_ms"] = bspMs;  // the tree and the piece mesh, once
+      j["bsp_pieces"] = tree.Polygons().size();
+      j["bsp_junction_vertices"] = pieces.junctionVertices;
+      j["piece_triangles"] = drawn.TriangleCount();
+      j["order_ms_median"] = Median(orderMs);  // per frame, inside frame_ms
+    }
     std::ofstream file(o.stats);
     file << j.dump(2) << "\n";
     if (!file) throw Failure(o.stats + ": cannot write the statistics");
@@ -293,6 +329,11 @@ Action SetupRender(CLI::App& app) {
   app.add_option("--overbright", o->overbright, "Quake III lightmap factor")
       ->capture_default_str()
       ->check(NonNegative());
+  app.add_option("--order", o->order,
+                 "zbuffer, or bsp: the painter's algorithm, back to front through a BSP tree "
+                 "of the scene (built once) with the depth test off")
+      ->transform(Choice(kOrderNames))
+      ->default_str("zbuffer");
   app.add_flag("--no-textures", o->noTextures, "Draw without textures and lightmaps");
   app.add_flag("--no-local-viewer", o->noLocalViewer,
                "Specular with the constant camera axis (D3DRS_LOCALVIEWER off)");

@@ -137,6 +137,14 @@ expect 1 "^gimbal: error: --shading: 'toon'" render builtin:cube --out "$out/a.p
 expect 1 "^gimbal: error: --light" render builtin:cube --out "$out/a.png" --light spot:0,0,0
 expect 1 "^gimbal: error: --size" render builtin:cube --out "$out/a.png" --size 10
 expect 1 "^gimbal: error: --cull" render builtin:cube --out "$out/a.png" --cull both
+expect 1 "^gimbal: error: --order" render builtin:cube --out "$out/a.png" --order foo
+expect 0 "" render builtin:showcase --out "$out/b.png" --size 64x48 --order bsp --frames 2 \
+  --stats "$out/b.json"
+for want in '"order": "bsp"' '"bsp_ms":' '"bsp_pieces":' '"order_ms_median":'; do
+  grep -q "$want" "$out/b.json" || { echo "FAIL: render --order bsp --stats lacks $want"; fail=1; }
+done
+expect 0 "" render builtin:showcase --out "$out/z.png" --size 64x48 --order zbuffer
+[[ -s $out/b.png && -s $out/z.png ]] || { echo "FAIL: render --order wrote no image"; fail=1; }
 expect 1 "^gimbal: error: --near" render builtin:cube --out "$out/a.png" --near 5 --far 1
 expect 1 "^gimbal: error: builtin:nope" render builtin:nope --out "$out/a.png"
 expect 1 "^gimbal: error: .*a.png" render builtin:cube --out /nonexistent-dir/a.png
