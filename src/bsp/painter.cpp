@@ -95,17 +95,21 @@ class VertexGrid {
     const D3 da = ToD(a), d = Sub(ToD(b), da);
     const double len2 = Dot(d, d);
     if (!(len2 > 0.0)) return;
-    // Samples at most h apart: a point within eps (<= h / 2) of the segment lies within h of
-    // one, so in a cell next to that sample's.
-    const auto steps = static_cast<int64_t>(std::ceil(std::sqrt(len2) / h_));
+    // The cells of the segment's parts, each at most h long, in boxes grown by eps: those hold
+    // every point within eps of the segment, and a part's box spans at most 3 cells a side.
+    const auto parts = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(std::sqrt(len2) / h_)));
     cells.clear();
-    for (int64_t s = 0; s <= steps; ++s) {
-      const double f = steps == 0 ? 0.0 : double(s) / double(steps);
-      const auto c = CellOf({da.x + d.x * f, da.y + d.y * f, da.z + d.z * f});
-      for (int64_t dz = -1; dz <= 1; ++dz)
-        for (int64_t dy = -1; dy <= 1; ++dy)
-          for (int64_t dx = -1; dx <= 1; ++dx)
-            cells.push_back(Key(c[0] + dx, c[1] + dy, c[2] + dz));
+    for (int64_t s = 0; s < parts; ++s) {
+      const double f0 = double(s) / double(parts), f1 = double(s + 1) / double(parts);
+      const D3 p0 = {da.x + d.x * f0, da.y + d.y * f0, da.z + d.z * f0};
+      const D3 p1 = {da.x + d.x * f1, da.y + d.y * f1, da.z + d.z * f1};
+      const auto lo = CellOf(
+          {std::min(p0.x, p1.x) - eps, std::min(p0.y, p1.y) - eps, std::min(p0.z, p1.z) - eps});
+      const auto hi = CellOf(
+          {std::max(p0.x, p1.x) + eps, std::max(p0.y, p1.y) + eps, std::max(p0.z, p1.z) + eps});
+      for (int64_t z = lo[2]; z <= hi[2]; ++z)
+        for (int64_t y = lo[1]; y <= hi[1]; ++y)
+          for (int64_t x = lo[0]; x <= hi[0]; ++x) cells.push_back(Key(x, y, z));
     }
     std::sort(cells.begin(), cells.end());
     cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
@@ -194,12 +198,12 @@ PainterMesh PainterMesh::Build(const Scene& source, const BspTree& tree) {
   const std::span<const BspTree::Polygon> polygons = tree.Polygons();
   const std::span<const point3> vertices = tree.Vertices();
   const std::span<const triangle3> triangles = tree.Triangles();
-  // The grid's cells: about an edge long (each edge then looks at a few dozen cells), and at
-  // least 2 epsilons, so that a point within epsilon of an edge is in a cell next to a sample's.
-  // A quarter of the tree's epsilon: split vertices lie on the edges they split to a few
-  // rounding steps, and at the whole epsilon a split vertex merely near an unrelated edge (the
-  // bunny's small triangles) bent that edge off its neighbour's, opening a crack.
+  // On an edge: within a quarter of the tree's epsilon. Split vertices lie on the edges they
+  // split to a few rounding steps; at the whole epsilon a split vertex merely near an unrelated
+  // edge (among the bunny's small triangles) bent that edge off its neighbour's: a crack.
   const double eps = 0.25 * double(tree.Epsilon());
+  // The grid's cells: about an edge long (each edge then looks at a few cells), and at least
+  // 2 eps wide.
   double edgeSum = 0.0;
   size_t edgeCount = 0;
   for (const BspTree::Polygon& poly : polygons)
@@ -230,7 +234,9 @@ PainterMesh PainterMesh::Build(const Scene& source, const BspTree& tree) {
   for (const BspTree::Polygon& poly : polygons) {
     out.firstIndex.push_back(uint32_t(out.indices.size()));
     const BspTree::Source src = tree.SourceOf(poly.triangle);
+    GIMBAL_CHECK(src.instance < source.instances.size());  // a tree of this scene
     const Instance& inst = source.instances[src.instance];
+    GIMBAL_CHECK(src.triangle < triangleMaterial[size_t(inst.mesh)].size());
     const Mesh& m = source.meshes[size_t(inst.mesh)];
     const int material = triangleMaterial[size_t(inst.mesh)][src.triangle];
     out.material.push_back(material);

@@ -191,6 +191,8 @@ TEST(Painter, BunnyMatchesTheZBuffer) {
   s.lights = {l};
   const BspTree tree = BspTree::Build(s);
   PainterMesh pm = PainterMesh::Build(s, tree);
+  std::printf("bunny: %zu triangles, %zu pieces, tree %.1f ms, pieces %.1f ms\n", s.TriangleCount(),
+              tree.Polygons().size(), tree.Stats().buildMs, pm.buildMs);
   int view = 0;
   for (const Camera& c : OrbitCameras(s, 4, 1.4f)) {
     const Counts n = CompareViews(s, tree, pm, c, Shading::Phong, "bunny" + std::to_string(view++));

@@ -13,8 +13,9 @@
 // No cracks: the two pieces of a cut share their split vertex bit for bit, but a neighbour in
 // another subtree keeps its edge whole where the cut triangle has a new vertex on it (a
 // T-junction), which snapping to the sub-pixel grid can open into a crack. So every piece edge
-// takes the vertices of other pieces that lie on it (within the tree's Epsilon(), found through
-// a uniform grid of the vertices), and both sides of every edge then have the same vertices.
+// takes the split vertices of other pieces that lie on it (within a quarter of the tree's
+// Epsilon(), found through a uniform grid of the vertices), and both sides of every edge then
+// have the same vertices. The source's own corners are left out: its own T-junctions stay.
 // A piece is fanned from a vertex neither of whose edges gained one (so that every part of its
 // edges is a side of one triangle, as the neighbour's are), or, where every vertex has such an
 // edge, from an added centre vertex.
@@ -43,7 +44,7 @@ struct PainterMesh {
   size_t centreFans = 0;        // pieces fanned from an added centre
   double buildMs = 0.0;
 
-  // From a tree built from `source` (BspTree::Build(source)).
+  // From a tree built from `source` (BspTree::Build(source); checked).
   static PainterMesh Build(const Scene& source, const BspTree& tree);
   // The mesh's indices in the tree's back-to-front order from `eye` (BspTree::BackToFront), with
   // one MeshRange per run of consecutive triangles of the same material. `order` is scratch.
