@@ -348,8 +348,13 @@ void Emit(PainterMesh& pm, uint32_t p, Mesh& mesh) {
 
 }  // namespace
 
-void PainterMesh::Order(const BspTree& tree, const point3& eye, std::vector<uint32_t>& order) {
-  tree.BackToFront(eye, order);
+void PainterMesh::Order(const BspTree& tree, const point3& eye, std::vector<uint32_t>& order,
+                        bool frontToBack) {
+  if (frontToBack) {
+    tree.FrontToBack(eye, order);
+  } else {
+    tree.BackToFront(eye, order);
+  }
   Mesh& mesh = scene.meshes.front();
   mesh.indices.clear();
   mesh.ranges.clear();

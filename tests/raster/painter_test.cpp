@@ -9,7 +9,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -32,6 +34,7 @@ const std::string kMaps = kData + "/usr/share/games/openarena/baseoa/pak1-maps.p
 
 struct Counts {
   size_t covered = 0;       // pixels the z-buffered piece mesh covers
+  size_t untied = 0;        // painter's != the z-buffer's in the same order, where no depths tie
   size_t painterDiff = 0;   // painter's colour != the z-buffered piece mesh's
   size_t painterHoles = 0;  // covered by the z-buffered pieces, background in the painter's
   size_t cracks = 0;        // covered by the original, not by the pieces
@@ -53,6 +56,20 @@ int ChannelDistance(uint32_t a, uint32_t b) {
 
 bool Covered(const ImageF& depth, size_t i) { return depth.data[i] < 1.0f; }
 
+// Whether the tree's second surface along pixel (x, y)'s ray (from `eye`, through the far plane
+// at t = 1; toWorld inverts view * projection) lies within a thousandth of the first's distance.
+bool NearTie(const BspTree& tree, const matrix4& toWorld, const point3& eye, int x, int y) {
+  const float nx = (float(x) + 0.5f) / float(kW) * 2.0f - 1.0f;
+  const float ny = 1.0f - (float(y) + 0.5f) / float(kH) * 2.0f;
+  const point4 f = point4(nx, ny, 1.0f, 1.0f) * toWorld;
+  const point3 dir = point3(f.x / f.w, f.y / f.w, f.z / f.w) - eye;
+  const std::optional<hit3> first = tree.Intersect(ray3(eye, dir));
+  if (!first) return false;
+  const std::optional<hit3> second = tree.Intersect(
+      ray3(eye, dir, std::nextafter(first->t, std::numeric_limits<float>::infinity())));
+  return second && second->t - first->t <= 1e-3f * first->t;
+}
+
 // Draws `source` from `camera` three ways: the original z-buffered, the piece mesh z-buffered,
 // the piece mesh back to front without the depth test. GIMBAL_PAINTER_DIR=folder keeps the
 // images there for a look.
@@ -67,18 +84,33 @@ Counts CompareViews(const Scene& source, const BspTree& tree, PainterMesh& pm, c
   Image original, pieces, painter;
   ImageF originalDepth, piecesDepth, painterDepth;
   Renderer z(o);
+  const std::optional<matrix4> toWorld = matrix4::InverseGeneral(view.view * view.projection);
+  EXPECT_TRUE(toWorld.has_value());
+  if (!toWorld) return {};
   z.Render(source, view, original, &originalDepth);
   pm.Unordered();
   z.Render(pm.scene, view, pieces, &piecesDepth);
+  // Ties: where the z-buffer's image changes when the pieces come in the opposite order (the
+  // less-or-equal test lets the later of two equal depths win).
   std::vector<uint32_t> order;
+  Image frontFirst, backFirst;
+  pm.Order(tree, camera.eye, order, true);
+  z.Render(pm.scene, view, frontFirst);
   pm.Order(tree, camera.eye, order);
+  z.Render(pm.scene, view, backFirst);
   o.depthTest = false;
   Renderer(o).Render(pm.scene, view, painter, &painterDepth);
   Counts c;
+  std::vector<size_t> untiedAt;
   for (size_t i = 0; i < pieces.pixels.size(); ++i) {
     const bool covered = Covered(piecesDepth, i);
     c.covered += covered;
     c.painterDiff += painter.pixels[i] != pieces.pixels[i];
+    // Not an exact tie: then the surface behind the nearest along the pixel's ray must be
+    // within a thousandth of its distance (a near tie, as decals are).
+    if (painter.pixels[i] != backFirst.pixels[i] && frontFirst.pixels[i] == backFirst.pixels[i] &&
+        !NearTie(tree, *toWorld, camera.eye, int(i % kW), int(i / kW)))
+      untiedAt.push_back(i);
     c.painterHoles += covered && painterDepth.data[i] != 0.0f;
     if (Covered(originalDepth, i) && !covered) {
       // At the original's outline (a neighbour is background there), the outline moved by a
@@ -96,6 +128,7 @@ Counts CompareViews(const Scene& source, const BspTree& tree, PainterMesh& pm, c
     c.originalFar += ChannelDistance(original.pixels[i], pieces.pixels[i]) > kFar;
     c.originalDiff += original.pixels[i] != pieces.pixels[i];
   }
+  c.untied = untiedAt.size();
   if (const char* dir = std::getenv("GIMBAL_PAINTER_DIR")) {
     WritePng(std::string(dir) + "/" + name + "-original.png", original);
     WritePng(std::string(dir) + "/" + name + "-pieces.png", pieces);
@@ -109,13 +142,14 @@ Counts CompareViews(const Scene& source, const BspTree& tree, PainterMesh& pm, c
       if (Covered(originalDepth, i) && !Covered(piecesDepth, i)) d = 0xFFFF0000u;
       if (painter.pixels[i] != pieces.pixels[i]) d = 0xFFFFFFFFu;
     }
+    for (const size_t i : untiedAt) diff.pixels[i] = 0xFF00FFFFu;  // yellow: not a tie
     WritePng(std::string(dir) + "/" + name + "-diff.png", diff);
   }
   std::printf(
       "%s: covered %zu, painter differs %zu, holes %zu; against the original: cracks "
-      "%zu, outline moved %zu, differs %zu, by more than %d %zu\n",
+      "%zu, outline moved %zu, differs %zu, by more than %d %zu; not ties %zu\n",
       name.c_str(), c.covered, c.painterDiff, c.painterHoles, c.cracks, c.silhouette,
-      c.originalDiff, kFar, c.originalFar);
+      c.originalDiff, kFar, c.originalFar, c.untied);
   return c;
 }
 
@@ -153,6 +187,7 @@ void ExpectClosedMeshMatches(const Scene& s, const std::string& name, bool close
     const Counts n = CompareViews(s, tree, pm, c, Shading::Phong, name + std::to_string(view++));
     EXPECT_GT(n.covered, size_t(kW * kH / 20)) << name;
     EXPECT_EQ(n.painterDiff, 0u) << name << " view " << view;
+    EXPECT_EQ(n.untied, 0u) << name << " view " << view;
     EXPECT_EQ(n.painterHoles, 0u) << name << " view " << view;
     EXPECT_EQ(n.cracks, 0u) << name << " view " << view;
     EXPECT_LE(n.originalFar, n.covered / 500) << name << " view " << view;
@@ -197,7 +232,7 @@ TEST(Painter, BunnyMatchesTheZBuffer) {
   for (const Camera& c : OrbitCameras(s, 4, 1.4f)) {
     const Counts n = CompareViews(s, tree, pm, c, Shading::Phong, "bunny" + std::to_string(view++));
     EXPECT_GT(n.covered, size_t(kW * kH / 20));
-    EXPECT_LE(n.painterDiff, n.covered / 2000);  // 0.05 %
+    EXPECT_EQ(n.painterDiff, 0u);
     EXPECT_EQ(n.painterHoles, 0u);
     EXPECT_EQ(n.cracks, 0u);
     EXPECT_LE(n.originalFar, n.covered / 500);
@@ -222,7 +257,11 @@ void ExpectLevelMatches(const std::string& map) {
   for (const Camera& c : cams) {
     const Counts n = CompareViews(s, tree, pm, c, Shading::Gouraud, map + std::to_string(view++));
     EXPECT_GT(n.covered, size_t(kW * kH / 2)) << map;
-    EXPECT_LE(n.painterDiff, n.covered / 200) << map << " view " << view;  // decals tie
+    // Decals and overlapping faces tie: exactly (the z-buffer's image changes with the order)
+    // or nearly (the ray's second surface is as near); the rest, on flat floors that take
+    // overlays, are ties the ray test misses (equal distances it steps over).
+    EXPECT_LE(n.painterDiff, n.covered / 500) << map << " view " << view;
+    EXPECT_LE(n.untied, n.covered / 800) << map << " view " << view;
     EXPECT_EQ(n.painterHoles, 0u) << map << " view " << view;
     EXPECT_EQ(n.cracks, 0u) << map << " view " << view;
     EXPECT_LE(n.originalFar, n.covered / 500) << map << " view " << view;

@@ -46,9 +46,11 @@ struct PainterMesh {
 
   // From a tree built from `source` (BspTree::Build(source); checked).
   static PainterMesh Build(const Scene& source, const BspTree& tree);
-  // The mesh's indices in the tree's back-to-front order from `eye` (BspTree::BackToFront), with
-  // one MeshRange per run of consecutive triangles of the same material. `order` is scratch.
-  void Order(const BspTree& tree, const point3& eye, std::vector<uint32_t>& order);
+  // The mesh's indices in the tree's back-to-front order from `eye` (BspTree::BackToFront; with
+  // frontToBack, FrontToBack's), with one MeshRange per run of consecutive triangles of the same
+  // material. `order` is scratch.
+  void Order(const BspTree& tree, const point3& eye, std::vector<uint32_t>& order,
+             bool frontToBack = false);
   // The indices in polygon order (any order does for a z-buffered drawing).
   void Unordered();
 };
