@@ -56,12 +56,12 @@ struct RenderOptions {
   // scalar reference they all mirror (the same bytes out). Unset: ActiveSimdLevel(), which
   // GIMBAL_SIMD lowers; never above what the CPU supports.
   std::optional<SimdLevel> simd;
-  // false: no depth test, no depth write; triangles are drawn in submission order (instance
-  // after instance, each mesh's ranges and triangles in order), each pixel showing the last
-  // triangle that covers it (the painter's algorithm, bsp/painter.hpp). Every triangle is then
-  // set up at depth 0, so the less-or-equal test of every tile path (scalar, SSE2, AVX2, plain,
-  // cut-out) passes on every covered pixel: the z-buffered paths run unchanged, and the depth
-  // output holds 0 where a triangle was drawn and 1 (cleared) where none was.
+  // false: depth decides nothing; triangles are drawn in submission order (instance after
+  // instance, each mesh's ranges and triangles in order), each pixel showing the last triangle
+  // that covers it (the painter's algorithm, bsp/painter.hpp). Every triangle is then set up at
+  // depth 0, so the less-or-equal test of every tile path (scalar, SSE2, AVX2, plain, cut-out)
+  // passes on every covered pixel: the z-buffered paths run unchanged, and the depth output
+  // holds 0 where a triangle was drawn and 1 (cleared) where none was.
   bool depthTest = true;
 };
 
