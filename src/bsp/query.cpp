@@ -88,7 +88,9 @@ template <class Visit>
 void BspTree::Walk(const ray3& r, Visit&& visit) const {
   const std::span<const Node> nodes = nodes_;
   if (nodes.empty() || !FiniteDir(r.dir) || !(r.tMin <= r.tMax)) return;
-  const float eps = epsilon_;
+  // Pieces lie within Epsilon() of their side of each ancestor's plane; the walk allows twice
+  // that, so that a point at the edge of the band (a shared vertex) survives rounding.
+  const float eps = 2.0f * epsilon_;
   const Slabs slabs(r);
   WalkStack<Entry, 128> stack;
   stack.push_back({0, r.tMin, r.tMax, false});
