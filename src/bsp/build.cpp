@@ -12,21 +12,12 @@
 
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/core/check.hpp"
+#include "random.hpp"
 
 namespace gimbal {
 namespace {
 
-// splitmix64: small, fast and the same everywhere (std's distributions are not).
-struct Random {
-  uint64_t state;
-  uint64_t Next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  size_t Below(size_t n) { return size_t(Next() % n); }
-};
+using Random = detail::SplitMix;
 
 bool Finite(const point3& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);

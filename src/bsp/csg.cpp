@@ -20,23 +20,14 @@
 #include "gimbal/core/check.hpp"
 #include "gimbal/math/aabb3.hpp"
 #include "gimbal/math/plane3.hpp"
+#include "random.hpp"
 
 namespace gimbal {
 namespace {
 
 constexpr int32_t kEmpty = -1, kSolid = -2;
 
-// splitmix64: the same sequence everywhere, so the same input builds the same trees.
-struct Random {
-  uint64_t state;
-  uint64_t Next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  size_t Below(size_t n) { return size_t(Next() % n); }
-};
+using Random = detail::SplitMix;
 
 struct Dvec {
   double x = 0, y = 0, z = 0;
