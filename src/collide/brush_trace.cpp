@@ -21,6 +21,7 @@
 #include <cstring>
 #include <limits>
 
+#include "plane_band.hpp"
 #include "sweep_finish.hpp"
 
 namespace gimbal {
@@ -526,23 +527,9 @@ SweepHit BrushTracer::Sweep(const point3& from, const point3& to, float radius) 
     const BrushNode& node = m.nodes[static_cast<size_t>(item.node)];
     const DPlane& p = m.nodePlanes[static_cast<size_t>(item.node)];
     const double gA = p.At(a), gD = Dot(p.n, dir);
-    // Where along [t0, t1] the centre is within `off` of the front (g >= -off) and the back
-    // (g <= off) half-spaces.
-    double f0 = item.t0, f1 = item.t1, b0 = item.t0, b1 = item.t1;
-    if (gD == 0) {
-      if (gA < -off) f0 = kInf;
-      if (gA > off) b0 = kInf;
-    } else {
-      const double tf = (-off - gA) / gD, tb = (off - gA) / gD;
-      if (gD > 0) {
-        f0 = std::max(f0, tf);
-        b1 = std::min(b1, tb);
-      } else {
-        f1 = std::min(f1, tf);
-        b0 = std::max(b0, tb);
-      }
-    }
-    const bool front = f0 <= f1, back = b0 <= b1;
+    const detail::PlaneBand band(gA, gD, off, item.t0, item.t1);
+    const double f0 = band.f0, f1 = band.f1, b0 = band.b0, b1 = band.b1;
+    const bool front = band.Front(), back = band.Back();
     // Push the later one first so that the earlier pops first.
     if (front && back && f0 < b0) {
       s.stack.push_back({node.children[1], b0, b1});

@@ -23,6 +23,7 @@
 
 #include "gimbal/collide/primitives.hpp"
 #include "gimbal/math/bsphere3.hpp"
+#include "plane_band.hpp"
 #include "sweep_finish.hpp"
 
 namespace gimbal {
@@ -172,25 +173,12 @@ SweepHit MeshTracer::Sweep(const point3& from, const point3& to, float radius) c
       t1 = std::min(t1, tb);
     }
     if (t0 > t1) continue;
-    // Where along [t0, t1] the centre is within `off` of the front (g >= -off) and of the back
-    // (g <= off) half-spaces; the node's own triangles where it is within `off` of both.
+    // The node's own triangles where the centre is within `off` of both sides (PlaneBand).
     const double pn[3] = {node.plane.n.x, node.plane.n.y, node.plane.n.z};
     const double gA = Dot3(pn, a) + double(node.plane.d), gD = Dot3(pn, d);
-    double f0 = t0, f1 = t1, b0 = t0, b1 = t1;
-    if (gD == 0) {
-      if (gA < -off) f0 = kInf;
-      if (gA > off) b0 = kInf;
-    } else {
-      const double tf = (-off - gA) / gD, tb = (off - gA) / gD;
-      if (gD > 0) {
-        f0 = std::max(f0, tf);
-        b1 = std::min(b1, tb);
-      } else {
-        f1 = std::min(f1, tf);
-        b0 = std::max(b0, tb);
-      }
-    }
-    const bool front = f0 <= f1, back = b0 <= b1;
+    const detail::PlaneBand band(gA, gD, off, t0, t1);
+    const double f0 = band.f0, f1 = band.f1, b0 = band.b0, b1 = band.b1;
+    const bool front = band.Front(), back = band.Back();
     if (front && back && std::max(f0, b0) <= std::min(f1, b1)) {
       for (uint32_t i = node.firstTriangleRef; i < node.firstTriangleRef + node.triangleRefCount;
            ++i)
