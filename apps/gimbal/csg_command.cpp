@@ -39,7 +39,7 @@ int Run(const Options& o) {
   CsgStats stats;
   Mesh mesh;
   try {
-    mesh = Csg(WorldTriangles(a), WorldTriangles(b), o.op, &stats);
+    mesh = Csg(a.WorldTriangles(), b.WorldTriangles(), o.op, &stats);
   } catch (const std::invalid_argument& e) {
     // "A: what" -> "A (file): what"
     const std::string what = e.what();

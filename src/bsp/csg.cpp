@@ -662,20 +662,6 @@ const char* ToString(CsgOperation op) {
   return "?";
 }
 
-std::vector<triangle3> WorldTriangles(const Scene& scene) {
-  std::vector<triangle3> tris;
-  tris.reserve(scene.TriangleCount());
-  for (const Instance& inst : scene.instances) {
-    if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
-    const Mesh& m = scene.meshes[size_t(inst.mesh)];
-    for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
-      tris.emplace_back(m.positions[m.indices[t]] * inst.world,
-                        m.positions[m.indices[t + 1]] * inst.world,
-                        m.positions[m.indices[t + 2]] * inst.world);
-  }
-  return tris;
-}
-
 Mesh Csg(std::span<const triangle3> a, std::span<const triangle3> b, CsgOperation op,
          CsgStats* statsOut) {
   const auto start = std::chrono::steady_clock::now();
@@ -754,7 +740,7 @@ Mesh Csg(std::span<const triangle3> a, std::span<const triangle3> b, CsgOperatio
 }
 
 Scene Csg(const Scene& a, const Scene& b, CsgOperation op, CsgStats* stats) {
-  const std::vector<triangle3> ta = WorldTriangles(a), tb = WorldTriangles(b);
+  const std::vector<triangle3> ta = a.WorldTriangles(), tb = b.WorldTriangles();
   Scene scene;
   scene.meshes.push_back(Csg(ta, tb, op, stats));
   scene.materials.emplace_back();

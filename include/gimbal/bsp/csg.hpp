@@ -75,10 +75,6 @@ struct CsgStats {
   double ms = 0.0;
 };
 
-// The world-space triangles of every instance of `scene`, instance after instance, each mesh's
-// in index order.
-std::vector<triangle3> WorldTriangles(const Scene& scene);
-
 // The closed mesh of `a op b`: welded positions shared by index (no normals), one MeshRange with
 // material 0. An empty result (disjoint intersection, difference of equal solids) has no
 // triangles. Throws std::invalid_argument for an operand that is not a closed, outward-facing
