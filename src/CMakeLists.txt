@@ -122,6 +122,11 @@ gimbal_module(raster SOURCES
   raster/plain_avx2.cpp
   raster/renderer.cpp)
 
+# rt: ray tracing, the accelerators behind one interface and the tracer.
+gimbal_module(rt SOURCES
+  rt/soup.cpp
+  rt/accel.cpp)
+
 set(_objects)
 foreach(m ${GIMBAL_MODULES})
   list(APPEND _objects $<TARGET_OBJECTS:gimbal_${m}>)

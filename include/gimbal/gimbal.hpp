@@ -17,6 +17,7 @@
 #include "gimbal/io/scene_file.hpp"
 #include "gimbal/math/math.hpp"
 #include "gimbal/raster/renderer.hpp"
+#include "gimbal/rt/accel.hpp"
 #include "gimbal/scene/brushes.hpp"
 #include "gimbal/scene/builtin.hpp"
 #include "gimbal/scene/primitives.hpp"

@@ -1,0 +1,154 @@
+// Every accelerator against the brute-force loop: closest and any hit of random rays, bit for
+// bit, on closed primitives, instanced meshes and degenerate input.
+#include "gimbal/rt/accel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "gimbal/math/matrix4.hpp"
+#include "gimbal/scene/primitives.hpp"
+
+namespace gimbal {
+namespace {
+
+// The back ends tested against brute force.
+const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Auto};
+
+Scene Primitives() {
+  Scene s;
+  s.meshes.push_back(Sphere(1.0f, 24, 12));
+  s.meshes.push_back(Torus(1.5f, 0.4f, 32, 12));
+  s.meshes.push_back(Box(point3(0.5f, 2.0f, 0.75f)));
+  s.instances.push_back({0, matrix4::Identity});
+  s.instances.push_back({1, matrix4::Translation(point3(3.0f, 0.5f, 0.0f))});
+  s.instances.push_back({2, matrix4::YRot(0.4f) * matrix4::Translation(point3(-3.0f, 0.0f, 1.0f))});
+  s.instances.push_back({0, matrix4::Scale(point3(0.5f, 2.0f, 0.5f)) *
+                                matrix4::Translation(point3(0.0f, 3.0f, 2.0f))});
+  return s;
+}
+
+// Rays between random points of a box around the scene, some as segments (tMax = 1), some from
+// inside the meshes.
+std::vector<ray3> RandomRays(const aabb3& box, int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const point3 lo = box.min - point3(1, 1, 1), hi = box.max + point3(1, 1, 1);
+  std::uniform_real_distribution<float> ux(lo.x, hi.x), uy(lo.y, hi.y), uz(lo.z, hi.z);
+  std::vector<ray3> rays;
+  for (int i = 0; i < n; ++i) {
+    const point3 a(ux(rng), uy(rng), uz(rng)), b(ux(rng), uy(rng), uz(rng));
+    rays.emplace_back(a, b - a, 0.0f, i % 3 == 0 ? 1.0f : std::numeric_limits<float>::infinity());
+  }
+  return rays;
+}
+
+void ExpectSameHits(const Accel& reference, const Accel& accel, std::span<const ray3> rays) {
+  int hits = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const std::optional<hit3> want = reference.Intersect(rays[i]);
+    const std::optional<hit3> got = accel.Intersect(rays[i]);
+    ASSERT_EQ(want.has_value(), got.has_value()) << ToString(accel.Stats().kind) << " ray " << i;
+    ASSERT_EQ(reference.IntersectP(rays[i]), accel.IntersectP(rays[i])) << "ray " << i;
+    if (!want) continue;
+    ++hits;
+    ASSERT_EQ(want->t, got->t) << "ray " << i;
+    ASSERT_EQ(want->u, got->u) << "ray " << i;
+    ASSERT_EQ(want->v, got->v) << "ray " << i;
+    ASSERT_EQ(want->primitive, got->primitive) << "ray " << i;
+    ASSERT_EQ(want->instance, got->instance) << "ray " << i;
+    ASSERT_NEAR(want->normal.x, got->normal.x, 1e-4f * (1.0f + std::abs(want->normal.x)));
+    ASSERT_NEAR(want->normal.y, got->normal.y, 1e-4f * (1.0f + std::abs(want->normal.y)));
+    ASSERT_NEAR(want->normal.z, got->normal.z, 1e-4f * (1.0f + std::abs(want->normal.z)));
+  }
+  EXPECT_GT(hits, int(rays.size()) / 5);  // the rays do reach the scene
+  // The many-ray forms answer as the one-ray queries.
+  std::vector<hit3> many(rays.size());
+  std::vector<uint8_t> occluded(rays.size());
+  accel.Intersect(rays, many);
+  accel.IntersectP(rays, occluded);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const std::optional<hit3> one = accel.Intersect(rays[i]);
+    ASSERT_EQ(one ? one->t : std::numeric_limits<float>::infinity(), many[i].t) << "ray " << i;
+    ASSERT_EQ(one ? one->primitive : hit3::kNoId, many[i].primitive) << "ray " << i;
+    ASSERT_EQ(accel.IntersectP(rays[i]) ? 1 : 0, occluded[i]) << "ray " << i;
+  }
+}
+
+TEST(Accel, NamesRoundTrip) {
+  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp})
+    EXPECT_EQ(ParseAccelKind(ToString(k)), k);
+  EXPECT_FALSE(ParseAccelKind("octree"));
+}
+
+TEST(Accel, BackEndsEqualBruteForceOnPrimitives) {
+  const Scene scene = Primitives();
+  const auto brute = BuildAccel(scene, AccelKind::Brute);
+  EXPECT_EQ(brute->Stats().triangles, scene.TriangleCount());
+  const std::vector<ray3> rays = RandomRays(scene.Bounds(), 3000, 7);
+  for (AccelKind kind : kBackEnds) {
+    SCOPED_TRACE(ToString(kind));
+    const auto accel = BuildAccel(scene, kind);
+    EXPECT_EQ(accel->Stats().triangles, scene.TriangleCount());
+    ExpectSameHits(*brute, *accel, rays);
+  }
+}
+
+TEST(Accel, HitIdsNameTheInstanceAndTheMeshTriangle) {
+  const Scene scene = Primitives();
+  const auto brute = BuildAccel(scene, AccelKind::Brute);
+  // Straight down onto the torus (instance 1) at its outer rim.
+  const ray3 r(point3(3.0f + 1.5f, 5.0f, 0.0f), point3(0, -1, 0));
+  const std::optional<hit3> h = brute->Intersect(r);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->instance, 1u);
+  ASSERT_LT(h->primitive, scene.meshes[1].TriangleCount());
+  EXPECT_NEAR(h->t, 5.0f - 0.5f - 0.4f, 0.02f);
+  EXPECT_GT(h->normal.y, 0.0f);  // the top face, seen from above
+  const uint32_t* idx = scene.meshes[1].indices.data() + 3 * h->primitive;
+  const matrix4& w = scene.instances[1].world;
+  const triangle3 tri(scene.meshes[1].positions[idx[0]] * w, scene.meshes[1].positions[idx[1]] * w,
+                      scene.meshes[1].positions[idx[2]] * w);
+  EXPECT_TRUE(Intersect(r, tri));
+}
+
+TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
+  Scene scene;
+  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Auto}) {
+    const auto empty = BuildAccel(scene, kind);  // no triangles at all
+    EXPECT_FALSE(empty->Intersect(ray3(point3(0, 0, 0), point3(0, 0, 1))));
+  }
+  Mesh m;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  m.positions = {{0, 0, 0},     {1, 0, 0}, {0, 1, 0}, {nan, 0, 0}, {2, 2, 0},
+                 {1e38f, 0, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  m.indices = {0, 1, 3,   // a NaN vertex
+               0, 1, 4,   // fine, at z = 0
+               0, 0, 2,   // repeated vertex
+               0, 1, 99,  // index out of range
+               6, 8, 7};  // fine, at z = 1
+  scene.meshes.push_back(m);
+  scene.instances.push_back({0, matrix4::Identity});
+  scene.instances.push_back({5, matrix4::Identity});  // no such mesh
+  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Auto}) {
+    SCOPED_TRACE(ToString(kind));
+    const auto accel = BuildAccel(scene, kind);
+    const std::optional<hit3> h = accel->Intersect(ray3(point3(0.2f, 0.2f, -1), point3(0, 0, 1)));
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->primitive, 1u);
+    EXPECT_EQ(h->instance, 0u);
+    EXPECT_FLOAT_EQ(h->t, 1.0f);
+    const std::optional<hit3> h2 =
+        accel->Intersect(ray3(point3(0.2f, 0.2f, 0.5f), point3(0, 0, 1)));
+    ASSERT_TRUE(h2);
+    EXPECT_EQ(h2->primitive, 4u);
+    EXPECT_FALSE(accel->Intersect(ray3(point3(0.2f, 0.2f, -1), point3(0, 0, 0))));
+    EXPECT_FALSE(accel->IntersectP(ray3(point3(0.2f, 0.2f, -1), point3(nan, 0, 1))));
+    EXPECT_FALSE(accel->Intersect(ray3(point3(0.1f, 0.05f, -1), point3(0, 0, 1), 0.0f, 0.5f)));
+  }
+}
+
+}  // namespace
+}  // namespace gimbal
