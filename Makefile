@@ -58,6 +58,7 @@ bench: build data
 	./build/release/bench/gimbal_bench_load
 	./build/release/bench/gimbal_bench_raster
 	./build/release/bench/gimbal_bench_collide
+	./build/release/bench/gimbal_bench_trace
 	./build/release/bench/gimbal_bench_sweep
 	./build/release/bench/gimbal_bench_bsp
 

@@ -63,3 +63,14 @@ gimbal_warnings(gimbal_bench_bsp)
 if(GIMBAL_BUILD_TESTS)
   add_test(NAME bench.bsp_smoke COMMAND gimbal_bench_bsp --smoke)
 endif()
+
+# bench/trace: the ray queries against Embree 3 (libembree-dev, benchmark-only: the library links
+# none of it), and the text's experiment.
+find_package(embree 3 REQUIRED)
+add_executable(gimbal_bench_trace trace_bench.cpp bench_util.cpp)
+target_link_libraries(gimbal_bench_trace PRIVATE gimbal::gimbal benchmark::benchmark embree)
+target_compile_definitions(gimbal_bench_trace PRIVATE GIMBAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data-cache/root")
+gimbal_warnings(gimbal_bench_trace)
+if(GIMBAL_BUILD_TESTS)
+  add_test(NAME bench.trace_smoke COMMAND gimbal_bench_trace --smoke)
+endif()
