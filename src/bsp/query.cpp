@@ -22,13 +22,20 @@ struct Slabs {
   // origin on a slab of a zero direction component) constrains nothing: the boxes carry a
   // margin of Epsilon(), so this only keeps more.
   bool Clip(const aabb3& b, float& t0, float& t1) const {
-    for (int a = 0; a < 3; ++a) {
-      float lo = (b.min[a] - origin[a]) * inv[a], hi = (b.max[a] - origin[a]) * inv[a];
-      if (lo > hi) std::swap(lo, hi);
-      t0 = lo > t0 ? lo : t0;
-      t1 = hi < t1 ? hi : t1;
-    }
+    Axis(b.min.x, b.max.x, origin.x, inv.x, t0, t1);
+    Axis(b.min.y, b.max.y, origin.y, inv.y, t0, t1);
+    Axis(b.min.z, b.max.z, origin.z, inv.z, t0, t1);
     return t0 <= t1;
+  }
+
+  // One slab, without branches: the selects compile to SSE min and max, and a NaN end point
+  // leaves the bound it would set unchanged (every comparison with it is false).
+  [[gnu::always_inline]] static void Axis(float min, float max, float o, float inv, float& t0,
+                                          float& t1) {
+    const float lo = (min - o) * inv, hi = (max - o) * inv;
+    const float near = hi < lo ? hi : lo, far = hi < lo ? lo : hi;
+    t0 = near > t0 ? near : t0;
+    t1 = far < t1 ? far : t1;
   }
 };
 
