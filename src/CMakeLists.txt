@@ -122,6 +122,10 @@ gimbal_module(raster SOURCES
   raster/plain_avx2.cpp
   raster/renderer.cpp)
 
+# view: what `gimbal view` does without its window (input, recordings, the moving camera).
+gimbal_module(view SOURCES
+  view/input.cpp
+  view/controller.cpp)
 # rt: ray tracing, the accelerators behind one interface and the tracer.
 gimbal_module(rt SOURCES
   rt/soup.cpp

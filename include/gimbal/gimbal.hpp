@@ -26,3 +26,5 @@
 #include "gimbal/shade/lighting.hpp"
 #include "gimbal/shade/texture_sampler.hpp"
 #include "gimbal/shade/view.hpp"
+#include "gimbal/view/controller.hpp"
+#include "gimbal/view/input.hpp"
