@@ -1,5 +1,8 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# gimbal view's window and its overlay's text (the library links neither).
+find_package(SDL2 REQUIRED)
+find_package(SDL2_ttf REQUIRED)
 
 add_executable(gimbal_cli
   gimbal/main.cpp
@@ -10,7 +13,9 @@ add_executable(gimbal_cli
   gimbal/render_command.cpp
   gimbal/collide_command.cpp
   gimbal/csg_command.cpp
+  gimbal/view_command.cpp
 )
 set_target_properties(gimbal_cli PROPERTIES OUTPUT_NAME gimbal)
-target_link_libraries(gimbal_cli PRIVATE gimbal::gimbal CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(gimbal_cli PRIVATE gimbal::gimbal CLI11::CLI11 nlohmann_json::nlohmann_json
+                                         SDL2::SDL2 SDL2_ttf::SDL2_ttf)
 gimbal_warnings(gimbal_cli)

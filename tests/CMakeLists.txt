@@ -27,6 +27,10 @@ if(GIMBAL_BUILD_APPS)
   add_test(NAME cli.exit_codes
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:gimbal_cli>
                    ${PROJECT_SOURCE_DIR}/data-cache/root)
+  # gimbal view in a window of an Xvfb server the test starts.
+  add_test(NAME cli.view_xvfb
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/view_test.sh $<TARGET_FILE:gimbal_cli>
+                   ${PROJECT_SOURCE_DIR}/data-cache/root)
 endif()
 
 # No module includes a module above it (the layering table in CONVENTIONS.md).

@@ -129,6 +129,7 @@ std::span<const Command> Commands() {
        SetupBsp},
       {"csg", "Union, difference or intersection of two closed solids, written as OBJ or PLY",
        SetupCsg},
+      {"view", "Fly and walk through a scene in a window, drawn by the rasterizer", SetupView},
   };
   return kCommands;
 }

@@ -61,5 +61,6 @@ Action SetupCsg(CLI::App& app);
 Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);
 Action SetupRender(CLI::App& app);
+Action SetupView(CLI::App& app);
 
 }  // namespace gimbal::cli
