@@ -61,6 +61,7 @@ bench: build data
 	./build/release/bench/gimbal_bench_trace
 	./build/release/bench/gimbal_bench_sweep
 	./build/release/bench/gimbal_bench_bsp
+	bench/view_bench.sh build/release/apps/gimbal
 
 format:
 	git ls-files --cached --others --exclude-standard '*.hpp' '*.cpp' | xargs clang-format -i
