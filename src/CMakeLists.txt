@@ -129,7 +129,8 @@ gimbal_module(view SOURCES
 # rt: ray tracing, the accelerators behind one interface and the tracer.
 gimbal_module(rt SOURCES
   rt/soup.cpp
-  rt/accel.cpp)
+  rt/accel.cpp
+  rt/tracer.cpp)
 
 set(_objects)
 foreach(m ${GIMBAL_MODULES})
