@@ -122,6 +122,10 @@ std::span<const Command> Commands() {
       {"info", "Describe a scene: counts, bounds, load time", SetupInfo},
       {"pipeline", "Print the transformation pipeline for a built-in cube", SetupPipeline},
       {"render", "Rasterize a scene to a PNG: flat, Gouraud or Phong shading", SetupRender},
+      {"trace",
+       "Ray-trace a scene to a PNG or PFM: shadows, reflections, refraction, depth and other "
+       "outputs",
+       SetupTrace},
       {"collide",
        "Sweep spheres through a Quake III level or a mesh, or slide them along its walls",
        SetupCollide},

@@ -61,6 +61,7 @@ Action SetupCsg(CLI::App& app);
 Action SetupInfo(CLI::App& app);
 Action SetupPipeline(CLI::App& app);
 Action SetupRender(CLI::App& app);
+Action SetupTrace(CLI::App& app);
 Action SetupView(CLI::App& app);
 
 }  // namespace gimbal::cli

@@ -157,6 +157,63 @@ for want in '"triangles":' '"width": 64' '"height": 48' '"threads": 2' '"frames"
 done
 [[ -s $out/s.png && -s $out/d.pfm ]] || { echo "FAIL: render wrote no image"; fail=1; }
 
+# gimbal trace: bad values, every output, statistics, a crop, and Ctrl-C.
+expect 2 "" trace builtin:cube
+expect 1 "^gimbal: error: --accel: 'octree'" trace builtin:cube --out "$out/t.png" --accel octree
+expect 1 "^gimbal: error: --aov" trace builtin:cube --out "$out/t.png" --aov albedo
+expect 1 "^gimbal: error: --spp" trace builtin:cube --out "$out/t.png" --spp 0
+expect 1 "^gimbal: error: --filter" trace builtin:cube --out "$out/t.png" --filter gauss
+expect 1 "^gimbal: error: --max-depth" trace builtin:cube --out "$out/t.png" --max-depth -1
+expect 1 "^gimbal: error: --crop" trace builtin:cube --out "$out/t.png" --crop 1,2,3
+expect 1 "^gimbal: error: --crop" trace builtin:cube --out "$out/t.png" --size 64x48 --crop 0,0,65,10
+expect 1 "^gimbal: error: --crop" trace builtin:cube --out "$out/t.png" --crop 5,5,5,9
+expect 1 "^gimbal: error: --near" trace builtin:cube --out "$out/t.png" --near -1
+expect 1 "^gimbal: error: --near/--far" trace builtin:cube --out "$out/t.png" --near 5 --far 1
+expect 1 "^gimbal: error: --out" trace builtin:cube --out "$out/t.jpg"
+expect 1 "^gimbal: error: --light" trace builtin:cube --out "$out/t.png" --light spot:0,0,0
+expect 1 "^gimbal: error: --eye/--at" trace builtin:cube --out "$out/t.png" --eye 1,1,1 --at 1,1,1
+expect 1 "^gimbal: error: .*t.png" trace builtin:cube --out /nonexistent-dir/t.png
+for a in color depth normal triangle ao; do
+  expect 0 "" trace builtin:showcase --out "$out/t-$a.png" --size 48x32 --aov $a --ao-samples 4 --quiet
+  expect 0 "" trace builtin:showcase --out "$out/t-$a.pfm" --size 48x32 --aov $a --ao-samples 4 --quiet
+  [[ -s $out/t-$a.png && -s $out/t-$a.pfm ]] || { echo "FAIL: trace --aov $a wrote no image"; fail=1; }
+done
+for a in depth triangle ao; do
+  [[ $(head -n 1 "$out/t-$a.pfm") == Pf ]] || { echo "FAIL: trace --aov $a: not a Pf file"; fail=1; }
+done
+for a in color normal; do
+  [[ $(head -n 1 "$out/t-$a.pfm") == PF ]] || { echo "FAIL: trace --aov $a: not a PF file"; fail=1; }
+done
+# 48 x 32 single-channel floats after the three header lines.
+[[ $(stat -c %s "$out/t-depth.pfm") -ge $((48 * 32 * 4)) ]] || { echo "FAIL: trace depth.pfm size"; fail=1; }
+expect 0 "" trace builtin:showcase --out "$out/t.png" --size 48x32 --spp 4 --filter tent \
+  --max-depth 3 --accel brute --frames 2 --threads 2 --stats "$out/t.json" --quiet
+for want in '"triangles":' '"accel": "brute"' '"build_ms":' '"render_ms_median":' \
+            '"render_ms_min":' '"primary_rays": 6144' '"hits":' '"rays":' '"mrays_per_s":' \
+            '"shadow_rays":' '"threads": 2' '"frames": 2'; do
+  grep -q "$want" "$out/t.json" || { echo "FAIL: trace --stats lacks $want"; fail=1; }
+done
+expect 0 "" trace builtin:showcase --out "$out/c.png" --size 48x32 --crop 8,4,40,20 --quiet \
+  --stats "$out/c.json"
+grep -q '"width": 32' "$out/c.json" && grep -q '"height": 16' "$out/c.json" ||
+  { echo "FAIL: trace --crop size"; fail=1; }
+# Ctrl-C: a slow frame stops, keeps the tiles done in its image, and says so (exit 130).
+"$gimbal" trace builtin:showcase --out "$out/slow.png" --size 320x180 --spp 4096 --quiet \
+  2> "$out/slow.err" > /dev/null &
+pid=$!
+for _ in $(seq 1 120); do
+  sleep 0.5
+  kill -0 "$pid" 2>/dev/null || break
+  kill -INT "$pid" 2>/dev/null
+done
+kill -0 "$pid" 2>/dev/null && { kill -KILL "$pid"; echo "FAIL: trace ignored SIGINT"; fail=1; }
+wait "$pid"
+code=$?
+[[ $code == 130 ]] || { echo "FAIL: an interrupted trace exited $code, expected 130"; fail=1; }
+grep -Eq '^gimbal: interrupted: [0-9]+ of 240 tiles done' "$out/slow.err" ||
+  { echo "FAIL: an interrupted trace said '$(cat "$out/slow.err")'"; fail=1; }
+[[ -s $out/slow.png ]] || { echo "FAIL: an interrupted trace wrote no image"; fail=1; }
+
 # gimbal bsp: build a tree, read it back, refuse what is not one.
 expect 0 "" bsp build builtin:showcase -o "$out/t.gbsp" --stats "$out/t.json"
 stats=$("$gimbal" bsp stats "$out/t.gbsp" --json)
