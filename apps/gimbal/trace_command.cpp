@@ -85,26 +85,21 @@ uint32_t Grey(float g) {
   return b | (b << 8) | (b << 16) | 0xFF000000u;
 }
 
-// The eye's nearest and farthest distance to the scene's box, for the depth PNG's grey scale.
-void DepthRange(const Scene& scene, const point3& eye, float& lo, float& hi) {
-  const aabb3 b = scene.Bounds();
-  lo = 0.0f;
-  hi = 1.0f;
-  if (b.IsEmpty()) return;
-  const point3 nearest(std::clamp(eye.x, b.min.x, b.max.x), std::clamp(eye.y, b.min.y, b.max.y),
-                       std::clamp(eye.z, b.min.z, b.max.z));
-  float far2 = 0.0f;
-  for (int c = 0; c < 8; ++c) {
-    const point3 corner((c & 1) ? b.max.x : b.min.x, (c & 2) ? b.max.y : b.min.y,
-                        (c & 4) ? b.max.z : b.min.z);
-    far2 = std::max(far2, (corner - eye).MagSquared());
+// The nearest and farthest hit of a depth image, for its PNG's grey scale (a crop's PNG is
+// scaled by its own hits; the PFM holds the distances themselves).
+void DepthRange(const ImageF& depth, float& lo, float& hi) {
+  lo = std::numeric_limits<float>::infinity();
+  hi = 0.0f;
+  for (const float d : depth.data) {
+    if (!(d > 0.0f)) continue;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
   }
-  hi = std::sqrt(far2);
-  lo = std::max((nearest - eye).Mag(), hi * 1e-4f);
+  if (!(hi > 0.0f)) lo = hi = 1.0f;
   if (!(hi > lo)) hi = lo * 2.0f;
 }
 
-void Write(const Options& o, const Scene& scene, const Camera& camera, const TraceImages& im) {
+void Write(const Options& o, const TraceImages& im) {
   const bool pfm = EndsWith(o.out, ".pfm");
   const uint32_t aov = kAovBits[o.aov];
   if (aov == kAovColor) {
@@ -128,13 +123,14 @@ void Write(const Options& o, const Scene& scene, const Camera& camera, const Tra
   }
   Image png(f.width, f.height);
   float lo = 0.0f, hi = 1.0f;
-  if (aov == kAovDepth) DepthRange(scene, camera.eye, lo, hi);
+  if (aov == kAovDepth) DepthRange(f, lo, hi);
   const float logSpan = std::log(hi / lo);
   for (int y = 0; y < f.height; ++y) {
     for (int x = 0; x < f.width; ++x) {
       uint32_t& p = png.At(x, y);
       if (aov == kAovDepth) {
-        // Near bright, far dark on a log scale over the scene's box; misses black.
+        // Near bright, far dark on a log scale from the nearest hit to the farthest; misses
+        // black.
         const float d = f.At(x, y);
         p = d > 0.0f ? Grey(1.0f - 0.85f * std::clamp(std::log(std::max(d, lo) / lo) / logSpan,
                                                       0.0f, 1.0f))
@@ -232,7 +228,7 @@ int Run(const Options& o) {
   std::signal(SIGINT, previous);
   if (bar) std::fprintf(stderr, "\r\033[K");
 
-  Write(o, scene, camera, images);
+  Write(o, images);
   if (!stats.Complete()) {
     std::fprintf(stderr, "gimbal: interrupted: %d of %d tiles done, partial image written to %s\n",
                  stats.tilesDone, stats.tiles, o.out.c_str());
