@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -416,6 +417,125 @@ TEST(Tracer, TotalInternalReflection) {
   EXPECT_TRUE(Near(slant.images.color.At(w / 2, h / 2), Pack(glow.r, glow.g, glow.b)))
       << std::hex << slant.images.color.At(w / 2, h / 2);
   EXPECT_EQ(slant.stats.rays.refraction, 0u);  // nothing leaves
+}
+
+// A cut-out quad at y = 1 over a floor, its texture transparent for x < 0 and opaque for x > 0,
+// a light slanting down toward -x, the camera looking straight down: through the transparent half
+// the floor shows, lit where the light came through that half and dark in the opaque half's
+// shadow; the opaque half shows its own glow.
+TEST(Tracer, CutOutsPassCameraAndShadowRays) {
+  Scene s;
+  Texture tex;
+  tex.levels.push_back({2, 1, {0x00FFFFFFu, 0xFFFFFFFFu}});
+  tex.wrapU = tex.wrapV = WrapMode::Clamp;
+  s.textures.push_back(tex);
+  Material floor;
+  floor.diffuse = {0.6f, 0.5f, 0.4f, 1.0f};
+  floor.ambient = {0.5f, 0.5f, 0.5f, 1.0f};
+  s.materials.push_back(floor);
+  Material leaf;
+  leaf.diffuse = leaf.ambient = {0, 0, 0, 1};
+  leaf.emissive = {0.5f, 0.4f, 0.3f, 1.0f};
+  leaf.diffuseTexture = 0;
+  leaf.alphaTest = true;
+  s.materials.push_back(leaf);
+  Add(s, Plane(10.0f, 10.0f, 1, 1, 0), matrix4());
+  Add(s, Plane(2.0f, 2.0f, 1, 1, 1), matrix4::Translation({0, 1, 0}));
+  s.ambient = {0.2f, 0.2f, 0.2f, 1.0f};
+  Light sun;
+  sun.direction = point3(-1.0f, -1.0f, 0.0f).Normalized();
+  sun.diffuse = {0.9f, 0.8f, 0.7f, 1.0f};
+  s.lights.push_back(sun);
+  Camera cam;
+  cam.eye = {-0.5f, 5.0f, 0.0f};
+  cam.target = {-0.5f, 0.0f, 0.0f};
+  cam.up = {0, 0, 1};
+  cam.fovX = DegToRad(80.0f);
+  const int w = 64, h = 64;
+  const View view = MakeView(cam, w, h);
+  TraceOptions o;
+  o.width = w;
+  o.height = h;
+  const Traced t = TraceScene(s, view, o);
+  const double c = std::sqrt(0.5);
+  const uint32_t lit = Pack(0.1 + 0.6 * 0.9 * c, 0.1 + 0.5 * 0.8 * c, 0.1 + 0.4 * 0.7 * c);
+  const uint32_t dark = Pack(0.1, 0.1, 0.1), glow = Pack(0.5, 0.4, 0.3);
+  int counts[3] = {0, 0, 0};
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const ray3 r = CameraRay(view, w, h, float(x) + 0.5f, float(y) + 0.5f);
+      const double ox = r.origin.x, oy = r.origin.y, oz = r.origin.z;
+      const double dx = r.dir.x, dy = r.dir.y, dz = r.dir.z;
+      const double tq = (1.0 - oy) / dy, qx = ox + tq * dx, qz = oz + tq * dz;
+      const bool onQuad = std::fabs(qx) < 1.0 && std::fabs(qz) < 1.0;
+      if (std::fabs(qx) < 0.05 || std::fabs(std::fabs(qx) - 1.0) < 0.02 ||
+          std::fabs(std::fabs(qz) - 1.0) < 0.02)
+        continue;  // the cut's edge, the quad's rim
+      uint32_t want;
+      if (onQuad && qx > 0.0) {
+        // The texel's alpha, filtered between the two texels (u = (x + 1) / 2).
+        const double alpha = std::clamp(2.0 * (qx + 1.0) / 2.0 - 0.5, 0.0, 1.0);
+        want = (glow & 0x00FFFFFFu) | (Pack(0, 0, 0, alpha) & 0xFF000000u);
+        ++counts[0];
+      } else {
+        const double tf = -oy / dy, fx = ox + tf * dx, fz = oz + tf * dz;
+        // Toward the light (+x, +y) up to the quad's plane.
+        const double lx = fx + 1.0;
+        if (std::fabs(lx) < 0.05 || std::fabs(std::fabs(lx) - 1.0) < 0.02 ||
+            std::fabs(std::fabs(fz) - 1.0) < 0.02)
+          continue;
+        const bool shadow = lx > 0.0 && lx < 1.0 && std::fabs(fz) < 1.0;
+        want = shadow ? dark : lit;
+        ++counts[shadow ? 1 : 2];
+      }
+      EXPECT_TRUE(Near(t.images.color.At(x, y), want))
+          << "pixel " << x << "," << y << " got " << std::hex << t.images.color.At(x, y) << " want "
+          << want;
+    }
+  }
+  EXPECT_GT(counts[0], 50);
+  EXPECT_GT(counts[1], 50);
+  EXPECT_GT(counts[2], 50);
+  EXPECT_GT(t.stats.rays.passThrough, 0u);
+}
+
+// Two glowing halves meeting at x = 0, which runs through the middle of the centre column's
+// pixels (an odd width): with 16 stratified samples (4 x 4), the box filter puts exactly two
+// columns of strata on each side, and so does the tent (its inverse distribution maps the
+// middle of the strata to the centre), so those pixels are the mean of the halves; one pixel to
+// the right, the box sees only the right half, and so does the tent, whose support ends at the
+// edge.
+TEST(Tracer, StratifiedSamplesAverageAcrossAnEdge) {
+  Scene s;
+  const color4 a(0.9f, 0.1f, 0.3f, 1.0f), b(0.1f, 0.7f, 0.5f, 1.0f);
+  Glow(s, a);
+  Glow(s, b);
+  const matrix4 facing = matrix4::XRot(DegToRad(-90.0f));
+  Add(s, Plane(10.0f, 10.0f, 1, 1, 0), facing * matrix4::Translation({-5, 0, 5}));
+  Add(s, Plane(10.0f, 10.0f, 1, 1, 1), facing * matrix4::Translation({5, 0, 5}));
+  s.ambient = {0, 0, 0, 1};
+  Camera cam;
+  cam.eye = {0, 0, 0};
+  cam.target = {0, 0, 1};
+  const int w = 15, h = 9;
+  const View view = MakeView(cam, w, h);
+  for (const PixelFilter filter : {PixelFilter::Box, PixelFilter::Tent}) {
+    TraceOptions o;
+    o.width = w;
+    o.height = h;
+    o.samples = 16;
+    o.filter = filter;
+    const Traced t = TraceScene(s, view, o, {}, s.ambient);
+    const uint32_t mean = Pack(0.5 * (a.r + b.r), 0.5 * (a.g + b.g), 0.5 * (a.b + b.b));
+    for (int y = 0; y < h; ++y) {
+      EXPECT_TRUE(Near(t.images.color.At(w / 2, y), mean))
+          << "row " << y << " got " << std::hex << t.images.color.At(w / 2, y);
+      // (Sixteen equal samples summed and scaled may round a last bit away.)
+      EXPECT_TRUE(Near(t.images.color.At(w / 2 + 1, y), Pack(b.r, b.g, b.b))) << "row " << y;
+      EXPECT_TRUE(Near(t.images.color.At(w / 2 - 1, y), Pack(a.r, a.g, a.b))) << "row " << y;
+    }
+    EXPECT_EQ(t.stats.rays.primary, size_t(16 * w * h));
+  }
 }
 
 // Every output of a frame with everything on, for the invariance tests.

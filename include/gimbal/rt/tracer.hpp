@@ -33,8 +33,9 @@
 //    hit with no bounce left shows its own lit colour. A ray that hits nothing brings back the
 //    background colour.
 // The colour channels are each the weighted sum of saturated colours, so within [0, 1]; the alpha
-// is the first surface's (its diffuse alpha times its texel's), as the rasterizer writes it, and
-// the background's (1) for a miss. Pixels are packed to 8 bits as the rasterizer does
+// is the first surface's (its diffuse alpha times its texel's), as the rasterizer writes it, 1 for
+// glass with a bounce left (it is seen through by its refracted ray), and the background's for a
+// miss. Pixels are packed to 8 bits as the rasterizer does
 // (Image::PackRgba8): linear values, no sRGB curve.
 //
 // Samples: one sample per pixel goes through the pixel's centre (the rasterizer's sample); N > 1
