@@ -12,7 +12,7 @@ add_executable(gimbal_cli
   gimbal/pipeline_command.cpp
   gimbal/render_command.cpp
   gimbal/trace_command.cpp
-  gimbal/view_options.cpp
+  gimbal/frame_options.cpp
   gimbal/collide_command.cpp
   gimbal/csg_command.cpp
   gimbal/view_command.cpp

@@ -15,12 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "frame_options.hpp"
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/bsp/painter.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/io/load_scene.hpp"
 #include "gimbal/raster/renderer.hpp"
-#include "view_options.hpp"
 
 namespace gimbal::cli {
 namespace {
@@ -33,7 +33,7 @@ static_assert(int(CullMode::None) == 0 && int(CullMode::CW) == 1 && int(CullMode
 
 struct Options {
   std::string scene, out, stats, depthOut;
-  ViewOptions view;
+  FrameOptions view;
   std::vector<Shading> shading = {Shading::Gouraud};
   float zNear = 0.0f, zFar = 0.0f;
   CullMode cull = CullMode::CCW;
@@ -53,7 +53,7 @@ int Run(const Options& o) {
     throw Failure("--shading: the side-by-side image would be wider than 16384 pixels");
 
   SceneLoadReport report;
-  const Scene scene = LoadViewScene(o.scene, o.view, &report);
+  const Scene scene = LoadFrameScene(o.scene, o.view, &report);
   const bool painter = o.order == 1;
   // --order bsp: the tree and its piece mesh once per run; the order per frame, timed with it.
   BspTree tree;
@@ -68,7 +68,7 @@ int Run(const Options& o) {
   }
   const Scene& drawn = painter ? pieces.scene : scene;
 
-  // The camera (view_options.hpp); --near and --far set its planes.
+  // The camera (frame_options.hpp); --near and --far set its planes.
   Camera camera = MakeCamera(scene, o.view);
   if (o.zNear != 0.0f) camera.zNear = o.zNear;
   if (o.zFar != 0.0f) camera.zFar = o.zFar;
@@ -176,7 +176,7 @@ Action SetupRender(CLI::App& app) {
                  "builtin:NAME, scene.json, a mesh file, level.bsp or pak.pk3:maps/level.bsp")
       ->required();
   app.add_option("--out", o->out, "PNG file to write")->required();
-  AddViewOptions(app, o->view, "Image size (per shading model)");
+  AddFrameOptions(app, o->view, "Image size (per shading model)");
   app.add_option("--shading", o->shading,
                  "flat, gouraud, phong, depth or normals; a comma-separated list draws them side "
                  "by side")

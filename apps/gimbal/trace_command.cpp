@@ -1,5 +1,5 @@
 // `gimbal trace SCENE --out FILE.png|FILE.pfm`: the ray tracer from the command line, with the
-// camera, lights, size and threads of `gimbal render` (view_options.hpp).
+// camera, lights, size and threads of `gimbal render` (frame_options.hpp).
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,10 +17,10 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "frame_options.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/rt/accel.hpp"
 #include "gimbal/rt/tracer.hpp"
-#include "view_options.hpp"
 
 namespace gimbal::cli {
 namespace {
@@ -33,7 +33,7 @@ static_assert(int(PixelFilter::Box) == 0 && int(PixelFilter::Tent) == 1);
 
 struct Options {
   std::string scene, out, stats, accel = "auto";
-  ViewOptions view;
+  FrameOptions view;
   int aov = 0, spp = 1, maxDepth = 5, aoSamples = 16;
   PixelFilter filter = PixelFilter::Box;
   float zNear = 0.0f, zFar = std::numeric_limits<float>::infinity(), aoRadius = 0.0f;
@@ -153,7 +153,7 @@ void Write(const Options& o, const TraceImages& im) {
 }
 
 int Run(const Options& o) {
-  const ViewOptions& v = o.view;
+  const FrameOptions& v = o.view;
   const int width = v.size[0], height = v.size[1];
   if (!EndsWith(o.out, ".png") && !EndsWith(o.out, ".pfm"))
     throw Failure("--out: '" + o.out + "' must end in .png or .pfm");
@@ -169,7 +169,7 @@ int Run(const Options& o) {
   const AccelKind kind = *ParseAccelKind(o.accel);
 
   SceneLoadReport report;
-  const Scene scene = LoadViewScene(o.scene, v, &report);
+  const Scene scene = LoadFrameScene(o.scene, v, &report);
   const Camera camera = MakeCamera(scene, v);
   const std::vector<Light> lights = MakeLights(scene, camera, v);
   const color4 ambient = MakeAmbient(scene, v);
@@ -294,7 +294,7 @@ Action SetupTrace(CLI::App& app) {
   app.add_option("--out", o->out,
                  "FILE.png, or FILE.pfm (PF for color and normal, Pf for depth, triangle, ao)")
       ->required();
-  AddViewOptions(app, o->view, "Image size (of the full frame)");
+  AddFrameOptions(app, o->view, "Image size (of the full frame)");
   app.add_option("--near", o->zNear, "Rays start this far from the eye")
       ->capture_default_str()
       ->check(NonNegative());

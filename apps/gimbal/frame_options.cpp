@@ -1,4 +1,4 @@
-#include "view_options.hpp"
+#include "frame_options.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -98,7 +98,7 @@ Light ParseLight(const std::string& spec) {
 
 }  // namespace
 
-void AddViewOptions(CLI::App& app, ViewOptions& o, const std::string& sizeHelp) {
+void AddFrameOptions(CLI::App& app, FrameOptions& o, const std::string& sizeHelp) {
   AddSizeOption(app, "--size", o.size, 16384, sizeHelp);
   AddTripleOption(app, "--eye", o.eye, "Camera position X,Y,Z (world frame after import)");
   AddTripleOption(app, "--at", o.at, "Camera target X,Y,Z");
@@ -129,7 +129,7 @@ void AddViewOptions(CLI::App& app, ViewOptions& o, const std::string& sizeHelp) 
                "Specular with the constant camera axis (D3DRS_LOCALVIEWER off)");
 }
 
-Scene LoadViewScene(const std::string& path, const ViewOptions& o, SceneLoadReport* report) {
+Scene LoadFrameScene(const std::string& path, const FrameOptions& o, SceneLoadReport* report) {
   SceneLoadOptions load;
   load.quake3.patchLevel = o.patchLevel;
   load.quake3.overbright = o.overbright;
@@ -137,7 +137,7 @@ Scene LoadViewScene(const std::string& path, const ViewOptions& o, SceneLoadRepo
   return LoadScene(path, load, report);
 }
 
-Camera MakeCamera(const Scene& scene, const ViewOptions& o) {
+Camera MakeCamera(const Scene& scene, const FrameOptions& o) {
   const int width = o.size[0], height = o.size[1];
   Camera camera = !scene.cameras.empty() ? scene.cameras.front()
                                          : FramingCamera(scene, 60.0f * kDegrees, width, height);
@@ -150,7 +150,7 @@ Camera MakeCamera(const Scene& scene, const ViewOptions& o) {
   return camera;
 }
 
-std::vector<Light> MakeLights(const Scene& scene, const Camera& camera, const ViewOptions& o) {
+std::vector<Light> MakeLights(const Scene& scene, const Camera& camera, const FrameOptions& o) {
   std::vector<Light> lights;
   for (const std::string& spec : o.lights) lights.push_back(ParseLight(spec));
   if (lights.empty()) lights = scene.lights;
@@ -162,7 +162,7 @@ std::vector<Light> MakeLights(const Scene& scene, const Camera& camera, const Vi
   return lights;
 }
 
-color4 MakeAmbient(const Scene& scene, const ViewOptions& o) {
+color4 MakeAmbient(const Scene& scene, const FrameOptions& o) {
   return o.ambient.empty() ? scene.ambient : Color(o.ambient);
 }
 

@@ -13,7 +13,7 @@
 
 namespace gimbal::cli {
 
-struct ViewOptions {
+struct FrameOptions {
   std::vector<int> size = {1280, 720};
   std::vector<float> eye, at, up, ambient, background = {0, 0, 0};
   std::vector<std::string> lights;
@@ -26,17 +26,17 @@ struct ViewOptions {
 // Declares --size, --eye, --at, --up, --fov, --light, --ambient, --background, --threads,
 // --frames, --patch-level, --overbright, --no-textures and --no-local-viewer. `sizeHelp` is
 // --size's text.
-void AddViewOptions(CLI::App& app, ViewOptions& o, const std::string& sizeHelp);
+void AddFrameOptions(CLI::App& app, FrameOptions& o, const std::string& sizeHelp);
 
 // The scene at `path` with the options' Quake III settings.
-Scene LoadViewScene(const std::string& path, const ViewOptions& o, SceneLoadReport* report);
+Scene LoadFrameScene(const std::string& path, const FrameOptions& o, SceneLoadReport* report);
 // The camera: the scene's first, or one framing its bounds (60 degrees); the options override
 // its eye, target, up and field of view. Throws Failure when the eye and the target coincide.
-Camera MakeCamera(const Scene& scene, const ViewOptions& o);
+Camera MakeCamera(const Scene& scene, const FrameOptions& o);
 // The options' lights, else the scene's, else a white directional light along the camera's axis.
-std::vector<Light> MakeLights(const Scene& scene, const Camera& camera, const ViewOptions& o);
+std::vector<Light> MakeLights(const Scene& scene, const Camera& camera, const FrameOptions& o);
 // The options' global ambient, else the scene's.
-color4 MakeAmbient(const Scene& scene, const ViewOptions& o);
+color4 MakeAmbient(const Scene& scene, const FrameOptions& o);
 
 color4 Color(const std::vector<float>& v);  // R,G,B with alpha 1
 double Median(std::vector<double> v);
