@@ -130,7 +130,11 @@ gimbal_module(view SOURCES
 gimbal_module(rt SOURCES
   rt/soup.cpp
   rt/accel.cpp
-  rt/tracer.cpp)
+  rt/tracer.cpp
+  rt/bvh_build.cpp
+  rt/bvh.cpp
+  rt/bvh_avx2.cpp
+  rt/bvh_accel.cpp)
 
 set(_objects)
 foreach(m ${GIMBAL_MODULES})

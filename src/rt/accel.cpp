@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "bvh_accel.hpp"
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/core/check.hpp"
 #include "soup.hpp"
@@ -94,12 +95,14 @@ const char* ToString(AccelKind kind) {
       return "brute";
     case AccelKind::Bsp:
       return "bsp";
+    case AccelKind::Bvh:
+      return "bvh";
   }
   return "?";
 }
 
 std::optional<AccelKind> ParseAccelKind(std::string_view name) {
-  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp})
+  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh})
     if (name == ToString(k)) return k;
   return std::nullopt;
 }
@@ -118,7 +121,6 @@ void Accel::IntersectP(std::span<const ray3> rays, std::span<uint8_t> occluded) 
 }
 
 std::unique_ptr<Accel> BuildAccel(const Scene& scene, AccelKind kind, const AccelOptions& options) {
-  (void)options;
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<Accel> accel;
   switch (kind) {
@@ -128,6 +130,9 @@ std::unique_ptr<Accel> BuildAccel(const Scene& scene, AccelKind kind, const Acce
     case AccelKind::Auto:
     case AccelKind::Bsp:
       accel = std::make_unique<BspAccel>(detail::GatherWorld(scene));
+      break;
+    case AccelKind::Bvh:
+      accel = detail::MakeBvhAccel(scene, options);
       break;
   }
   GIMBAL_CHECK(accel);

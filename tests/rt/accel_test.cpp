@@ -16,7 +16,7 @@ namespace gimbal {
 namespace {
 
 // The back ends tested against brute force.
-const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Auto};
+const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto};
 
 Scene Primitives() {
   Scene s;
@@ -78,7 +78,7 @@ void ExpectSameHits(const Accel& reference, const Accel& accel, std::span<const 
 }
 
 TEST(Accel, NamesRoundTrip) {
-  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp})
+  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh})
     EXPECT_EQ(ParseAccelKind(ToString(k)), k);
   EXPECT_FALSE(ParseAccelKind("octree"));
 }
@@ -116,7 +116,7 @@ TEST(Accel, HitIdsNameTheInstanceAndTheMeshTriangle) {
 
 TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
   Scene scene;
-  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Auto}) {
+  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto}) {
     const auto empty = BuildAccel(scene, kind);  // no triangles at all
     EXPECT_FALSE(empty->Intersect(ray3(point3(0, 0, 0), point3(0, 0, 1))));
   }
@@ -132,7 +132,7 @@ TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
   scene.meshes.push_back(m);
   scene.instances.push_back({0, matrix4::Identity});
   scene.instances.push_back({5, matrix4::Identity});  // no such mesh
-  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Auto}) {
+  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto}) {
     SCOPED_TRACE(ToString(kind));
     const auto accel = BuildAccel(scene, kind);
     const std::optional<hit3> h = accel->Intersect(ray3(point3(0.2f, 0.2f, -1), point3(0, 0, 1)));

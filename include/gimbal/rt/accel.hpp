@@ -28,10 +28,12 @@
 namespace gimbal {
 
 // Brute: every triangle for every ray (the reference). Bsp: the polygon BSP tree of
-// bsp/bsp_tree.hpp.
-enum class AccelKind { Auto, Brute, Bsp };
+// bsp/bsp_tree.hpp. Bvh: a bounding volume hierarchy, built by the binned surface area heuristic
+// on AccelOptions::threads and collapsed to four children a node, with SIMD node and triangle
+// tests.
+enum class AccelKind { Auto, Brute, Bsp, Bvh };
 
-const char* ToString(AccelKind kind);  // "auto", "brute", "bsp", ...
+const char* ToString(AccelKind kind);  // "auto", "brute", "bsp", "bvh"
 std::optional<AccelKind> ParseAccelKind(std::string_view name);
 
 struct AccelOptions {
