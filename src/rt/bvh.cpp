@@ -6,26 +6,27 @@
 
 namespace gimbal::detail {
 
-bool BvhIntersect(const Bvh4& bvh, const ray3& r, BvhPath path, hit3& hit) {
+bool BvhIntersect(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, BvhPath path,
+                  hit3& hit) {
   switch (path) {
     case BvhPath::Scalar:
-      return Closest<ScalarKernels>(bvh, r, hit);
+      return Closest<ScalarKernels>(bvh, instances, r, hit);
     case BvhPath::Sse2:
-      return Closest<Sse2Kernels>(bvh, r, hit);
+      return Closest<Sse2Kernels>(bvh, instances, r, hit);
     case BvhPath::Avx2:
-      return BvhIntersectAvx2(bvh, r, hit);
+      return BvhIntersectAvx2(bvh, instances, r, hit);
   }
   return false;
 }
 
-bool BvhIntersectP(const Bvh4& bvh, const ray3& r, BvhPath path) {
+bool BvhIntersectP(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, BvhPath path) {
   switch (path) {
     case BvhPath::Scalar:
-      return Any<ScalarKernels>(bvh, r);
+      return Any<ScalarKernels>(bvh, instances, r);
     case BvhPath::Sse2:
-      return Any<Sse2Kernels>(bvh, r);
+      return Any<Sse2Kernels>(bvh, instances, r);
     case BvhPath::Avx2:
-      return BvhIntersectPAvx2(bvh, r);
+      return BvhIntersectPAvx2(bvh, instances, r);
   }
   return false;
 }

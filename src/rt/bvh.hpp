@@ -15,6 +15,10 @@
 #include "gimbal/math/ray3.hpp"
 #include "gimbal/math/triangle3.hpp"
 
+namespace gimbal {
+class ThreadPool;
+}
+
 namespace gimbal::detail {
 
 // A node's reference to a child: a node index, a leaf (kLeafBit | (blocks - 1) << kBlockShift |
@@ -54,6 +58,7 @@ struct alignas(16) TriBlock4 {
 static_assert(sizeof(TriBlock4) == 160);
 
 struct Bvh4 {
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the bounds of everything in it (not widened)
   std::vector<BvhNode4> nodes;
   std::vector<TriBlock4> blocks;
   uint32_t root = kEmptyChild;  // a node, a leaf, or empty
@@ -64,17 +69,39 @@ struct Bvh4 {
   }
 };
 
-// Builds over `tris` (their indices are the ids the hits report) on `threads` threads (0: every
-// core). Triangles that no ray hits (degenerate, or with a vertex that is not finite) are left
-// out. The tree is the same for any thread count.
-Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads);
+// Builds over `tris` (their indices are the ids the hits report) on `pool`. Triangles that no
+// ray hits (degenerate, or with a vertex that is not finite) are left out. The tree is the same
+// for any thread count.
+Bvh4 BuildBvh4(std::span<const triangle3> tris, ThreadPool& pool);
+
+// The top level of a scene of instances: a tree whose leaves are single instances, leaf ref
+// kLeafBit | instance (LeafFirst gives it back). Boxes that are empty or not finite are left
+// out.
+struct InstanceBox {
+  float lo[3], hi[3];
+  uint32_t instance;
+};
+Bvh4 BuildInstanceBvh4(std::span<const InstanceBox> boxes, ThreadPool& pool);
+
+// One instance of a two-level scene: its mesh's tree, and for a matrix other than the identity
+// the inverse that takes rays into the mesh's space and the cofactor matrix that takes normals
+// out (det * inverse transpose of the 3x3 part: the world triangle's (b - a) ^ (c - a)).
+struct BvhInstance {
+  const Bvh4* mesh = nullptr;
+  bool identity = true;
+  float toObject[4][3] = {};  // rows 1-3: the 3x3 part, row 4: the translation
+  float cofactor[3][3] = {};
+};
 
 // The closest hit and any hit, as the brute-force loop over the same triangles finds them (t, u,
 // v, and in `primitive` the triangle's id; ties to the lower id), with the normal of the
-// triangle hit. `level` picks the instructions: Scalar (the reference), SSE2, or AVX2 (eight
-// triangles at a time); callers pass only levels the CPU has.
+// triangle hit. With `instances` null, `bvh` is a tree of triangles (the hit's instance is
+// kNoId); else a tree of instances (BuildInstanceBvh4) whose leaves index `instances`, and ties
+// go to the lower (instance, id). `path` picks the instructions: Scalar (the reference), SSE2,
+// or AVX2 (eight triangles at a time); callers pass only paths the CPU has.
 enum class BvhPath { Scalar, Sse2, Avx2 };
-bool BvhIntersect(const Bvh4& bvh, const ray3& r, BvhPath path, hit3& hit);
-bool BvhIntersectP(const Bvh4& bvh, const ray3& r, BvhPath path);
+bool BvhIntersect(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, BvhPath path,
+                  hit3& hit);
+bool BvhIntersectP(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, BvhPath path);
 
 }  // namespace gimbal::detail

@@ -114,12 +114,14 @@ struct Avx2Kernels {
 
 }  // namespace
 
-GIMBAL_AVX2_FLAT bool BvhIntersectAvx2(const Bvh4& bvh, const ray3& r, hit3& hit) {
-  return Closest<Avx2Kernels>(bvh, r, hit);
+GIMBAL_AVX2_FLAT bool BvhIntersectAvx2(const Bvh4& bvh, const BvhInstance* instances, const ray3& r,
+                                       hit3& hit) {
+  return Closest<Avx2Kernels>(bvh, instances, r, hit);
 }
 
-GIMBAL_AVX2_FLAT bool BvhIntersectPAvx2(const Bvh4& bvh, const ray3& r) {
-  return Any<Avx2Kernels>(bvh, r);
+GIMBAL_AVX2_FLAT bool BvhIntersectPAvx2(const Bvh4& bvh, const BvhInstance* instances,
+                                        const ray3& r) {
+  return Any<Avx2Kernels>(bvh, instances, r);
 }
 
 }  // namespace gimbal::detail

@@ -5,7 +5,7 @@
 
 namespace gimbal::detail {
 
-bool BvhIntersectAvx2(const Bvh4& bvh, const ray3& r, hit3& hit);
-bool BvhIntersectPAvx2(const Bvh4& bvh, const ray3& r);
+bool BvhIntersectAvx2(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, hit3& hit);
+bool BvhIntersectPAvx2(const Bvh4& bvh, const BvhInstance* instances, const ray3& r);
 
 }  // namespace gimbal::detail

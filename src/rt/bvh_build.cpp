@@ -117,6 +117,7 @@ Split FindSplit(const Ref* refs, size_t n, const Box& centres) {
 
 struct Builder {
   std::vector<Ref>& refs;
+  size_t maxLeaf;  // kMaxLeafTriangles, or 1 for the instances' tree
 
   // Splits the root range into nodes; ranges of at most `stopAt` refs (when stopAt > 0) are left
   // as leaves marked in `pending` for a later build. Writes into `nodes` from index 0.
@@ -147,7 +148,7 @@ struct Builder {
         continue;
       }
       size_t mid = 0;
-      if (n <= 4) continue;  // one block: a leaf is never dearer than a split
+      if (n <= std::min<size_t>(maxLeaf, 4)) continue;  // one block: never dearer than a split
       if (it.depth < kMaxSahDepth) {
         const Split s = FindSplit(r, n, centres);
         const double area = box.Area();
@@ -155,7 +156,7 @@ struct Builder {
         const double splitCost =
             kTraversalCost + (area > 0.0 ? kBlockCost / 4.0 * s.cost / area : 0.0);
         if (s.axis >= 0) {
-          if (n <= size_t(kMaxLeafTriangles) && leafCost <= splitCost) continue;
+          if (n <= maxLeaf && leafCost <= splitCost) continue;
           const double cmin = centres.lo[s.axis];
           const double scale = kBins / (double(centres.hi[s.axis]) - cmin);
           Ref* m = std::partition(
@@ -202,30 +203,13 @@ bool Usable(const triangle3& t) {
   return !(uy * vz - uz * vy == 0.0 && uz * vx - ux * vz == 0.0 && ux * vy - uy * vx == 0.0);
 }
 
-}  // namespace
-
-Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads) {
-  Bvh4 out;
-  std::vector<Ref> refs;
-  refs.reserve(tris.size());
-  for (size_t i = 0; i < tris.size(); ++i) {
-    const triangle3& t = tris[i];
-    if (!Usable(t)) continue;
-    Ref r;
-    const point3 lo = Min(Min(t.a, t.b), t.c), hi = Max(Max(t.a, t.b), t.c);
-    for (int a = 0; a < 3; ++a) {
-      r.lo[a] = lo[a];
-      r.hi[a] = hi[a];
-      r.c[a] = lo[a] * 0.5f + hi[a] * 0.5f;  // no overflow near float's range
-    }
-    r.id = uint32_t(i);
-    refs.push_back(r);
-  }
-  if (refs.empty()) return out;
-  GIMBAL_CHECK(refs.size() / 4 + 1 < kFirstMask);
-
+// The tree over `refs` (reordered): its four-wide nodes into `out`, each leaf made by
+// makeLeaf(first ref, count).
+template <class MakeLeaf>
+void BuildTree(std::vector<Ref>& refs, size_t maxLeaf, ThreadPool& pool, Bvh4& out,
+               MakeLeaf&& makeLeaf) {
   // The top on this thread, subtrees of at most `stopAt` refs as tasks.
-  const Builder builder{refs};
+  const Builder builder{refs, maxLeaf};
   std::vector<BNode> nodes;
   std::vector<uint32_t> pending;
   const size_t stopAt = std::max<size_t>(2048, refs.size() / 128);
@@ -235,14 +219,11 @@ Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads) {
   std::vector<int> depth(nodes.size(), 0);
   for (size_t i = 0; i < nodes.size(); ++i)
     if (nodes[i].count == 0) depth[nodes[i].left] = depth[nodes[i].right] = depth[i] + 1;
-  {
-    ThreadPool pool(threads);
-    pool.Run(int(pending.size()), [&](int task, int) {
-      const BNode& p = nodes[pending[size_t(task)]];
-      builder.Build(p.first, p.first + p.count, depth[pending[size_t(task)]], 0, sub[size_t(task)],
-                    nullptr);
-    });
-  }
+  pool.Run(int(pending.size()), [&](int task, int) {
+    const BNode& p = nodes[pending[size_t(task)]];
+    builder.Build(p.first, p.first + p.count, depth[pending[size_t(task)]], 0, sub[size_t(task)],
+                  nullptr);
+  });
   for (size_t t = 0; t < pending.size(); ++t) {
     const uint32_t offset = uint32_t(nodes.size()) - 1;  // local index 0 takes the pending slot
     std::vector<BNode>& s = sub[t];
@@ -260,48 +241,22 @@ Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads) {
     }
     s = {};
   }
+  for (int a = 0; a < 3; ++a) {
+    out.lo[a] = nodes[0].box.lo[a];
+    out.hi[a] = nodes[0].box.hi[a];
+  }
 
   // The collapse: each four-wide node takes the binary node's children and opens the largest
   // of them (by area) until it has four.
   out.nodes.reserve(nodes.size() / 2 + 1);
-  out.blocks.reserve(refs.size() / 3 + 1);
-  auto makeLeaf = [&](const BNode& b) {
-    std::array<uint32_t, kMaxLeafTriangles> ids{};
-    GIMBAL_CHECK(b.count >= 1 && b.count <= ids.size());
-    for (uint32_t i = 0; i < b.count; ++i) {
-      // In id order, so that a leaf's lanes are taken as the brute-force loop takes them.
-      uint32_t j = i;
-      const uint32_t id = refs[b.first + i].id;
-      for (; j > 0 && ids[j - 1] > id; --j) ids[j] = ids[j - 1];
-      ids[j] = id;
-    }
-    const uint32_t first = uint32_t(out.blocks.size());
-    const uint32_t blocks = (b.count + 3) / 4;
-    for (uint32_t k = 0; k < blocks; ++k) {
-      TriBlock4 blk;
-      for (int lane = 0; lane < 4; ++lane) {
-        const uint32_t i = k * 4 + uint32_t(lane);
-        if (i < b.count) {
-          const triangle3& t = tris[ids[i]];
-          const point3* v[3] = {&t.a, &t.b, &t.c};
-          for (int vert = 0; vert < 3; ++vert)
-            for (int a = 0; a < 3; ++a) blk.p[vert][a][lane] = (*v[vert])[a];
-          blk.id[lane] = ids[i];
-        } else {
-          for (auto& vert : blk.p)
-            for (auto& axis : vert) axis[lane] = std::numeric_limits<float>::quiet_NaN();
-          blk.id[lane] = hit3::kNoId;
-        }
-      }
-      out.blocks.push_back(blk);
-    }
+  auto leaf = [&](const BNode& b) {
     ++out.leaves;
-    return kLeafBit | (blocks - 1) << kBlockShift | first;
+    return makeLeaf(b.first, b.count);
   };
   if (nodes[0].count != 0) {
-    out.root = makeLeaf(nodes[0]);
+    out.root = leaf(nodes[0]);
     out.maxDepth = 1;
-    return out;
+    return;
   }
   struct Item {
     uint32_t binary, wide;
@@ -347,7 +302,7 @@ Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads) {
         wide.hi[a][k] = PadUp(b.box.hi[a]);
       }
       if (b.count != 0) {
-        wide.child[k] = makeLeaf(b);
+        wide.child[k] = leaf(b);
         out.maxDepth = std::max(out.maxDepth, it.depth + 1);
       } else {
         wide.child[k] = uint32_t(out.nodes.size());
@@ -357,6 +312,87 @@ Bvh4 BuildBvh4(std::span<const triangle3> tris, int threads) {
     }
     out.nodes[it.wide] = wide;
   }
+}
+
+}  // namespace
+
+Bvh4 BuildBvh4(std::span<const triangle3> tris, ThreadPool& pool) {
+  Bvh4 out;
+  std::vector<Ref> refs;
+  refs.reserve(tris.size());
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const triangle3& t = tris[i];
+    if (!Usable(t)) continue;
+    Ref r;
+    const point3 lo = Min(Min(t.a, t.b), t.c), hi = Max(Max(t.a, t.b), t.c);
+    for (int a = 0; a < 3; ++a) {
+      r.lo[a] = lo[a];
+      r.hi[a] = hi[a];
+      r.c[a] = lo[a] * 0.5f + hi[a] * 0.5f;  // no overflow near float's range
+    }
+    r.id = uint32_t(i);
+    refs.push_back(r);
+  }
+  if (refs.empty()) return out;
+  GIMBAL_CHECK(refs.size() / 4 + 1 < kFirstMask);
+
+  out.blocks.reserve(refs.size() / 3 + 1);
+  auto makeLeaf = [&](uint32_t firstRef, uint32_t count) {
+    std::array<uint32_t, kMaxLeafTriangles> ids{};
+    GIMBAL_CHECK(count >= 1 && count <= ids.size());
+    for (uint32_t i = 0; i < count; ++i) {
+      // In id order, so that a leaf's lanes are taken as the brute-force loop takes them.
+      uint32_t j = i;
+      const uint32_t id = refs[firstRef + i].id;
+      for (; j > 0 && ids[j - 1] > id; --j) ids[j] = ids[j - 1];
+      ids[j] = id;
+    }
+    const uint32_t first = uint32_t(out.blocks.size());
+    const uint32_t blocks = (count + 3) / 4;
+    for (uint32_t k = 0; k < blocks; ++k) {
+      TriBlock4 blk;
+      for (int lane = 0; lane < 4; ++lane) {
+        const uint32_t i = k * 4 + uint32_t(lane);
+        if (i < count) {
+          const triangle3& t = tris[ids[i]];
+          const point3* v[3] = {&t.a, &t.b, &t.c};
+          for (int vert = 0; vert < 3; ++vert)
+            for (int a = 0; a < 3; ++a) blk.p[vert][a][lane] = (*v[vert])[a];
+          blk.id[lane] = ids[i];
+        } else {
+          for (auto& vert : blk.p)
+            for (auto& axis : vert) axis[lane] = std::numeric_limits<float>::quiet_NaN();
+          blk.id[lane] = hit3::kNoId;
+        }
+      }
+      out.blocks.push_back(blk);
+    }
+    return kLeafBit | (blocks - 1) << kBlockShift | first;
+  };
+  BuildTree(refs, size_t(kMaxLeafTriangles), pool, out, makeLeaf);
+  return out;
+}
+
+Bvh4 BuildInstanceBvh4(std::span<const InstanceBox> boxes, ThreadPool& pool) {
+  Bvh4 out;
+  std::vector<Ref> refs;
+  refs.reserve(boxes.size());
+  for (const InstanceBox& b : boxes) {
+    Ref r;
+    bool finite = true;
+    for (int a = 0; a < 3; ++a) {
+      r.lo[a] = b.lo[a];
+      r.hi[a] = b.hi[a];
+      r.c[a] = b.lo[a] * 0.5f + b.hi[a] * 0.5f;
+      finite = finite && std::isfinite(b.lo[a]) && std::isfinite(b.hi[a]) && b.lo[a] <= b.hi[a];
+    }
+    r.id = b.instance;
+    if (finite) refs.push_back(r);
+  }
+  if (refs.empty()) return out;
+  GIMBAL_CHECK(refs.size() < kFirstMask);
+  BuildTree(refs, 1, pool, out,
+            [&](uint32_t firstRef, uint32_t) { return kLeafBit | refs[firstRef].id; });
   return out;
 }
 

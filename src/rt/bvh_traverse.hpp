@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "bvh.hpp"
@@ -38,6 +39,16 @@ constexpr float kFarWiden = 0x1p-20f;
 // The deepest four-wide tree (see bvh_build.cpp) pushes at most three children a level.
 constexpr int kStackSize = 256;
 
+// The next float above a finite t (std::nextafter is a library call).
+inline float NextUp(float t) {
+  if (t == 0.0f) return std::numeric_limits<float>::denorm_min();
+  uint32_t bits;
+  std::memcpy(&bits, &t, 4);
+  bits = t > 0.0f ? bits + 1 : bits - 1;
+  std::memcpy(&t, &bits, 4);
+  return t;
+}
+
 // A ray as the kernels want it: the original and its watertight constants, the reciprocal
 // direction, the permuted origin and shears, and the range the triangle test clamps to.
 struct TraceRay {
@@ -49,8 +60,15 @@ struct TraceRay {
   float lo, hi;  // [tMin, tMax] within float's range
   bool valid;    // false: nothing can be hit (a direction or origin that is not finite)
   float tMax0;   // the ray's own tMax
+  // For the SSE2 node test: the origin and reciprocal broadcast, and for each axis the offsets
+  // (in floats from BvhNode4::lo) of the near and the far bounds.
+  __m128 o4[3], inv4[3];
+  int nearOff[3], farOff[3];
 
-  explicit TraceRay(const ray3& ray) : r(ray), w(ray) {
+  // `ownTMax`: the tMax of the ray this one stands for (an instance's object-space ray starts
+  // with the world ray's narrowed range).
+  explicit TraceRay(const ray3& ray) : TraceRay(ray, ray.tMax) {}
+  TraceRay(const ray3& ray, float ownTMax) : r(ray), w(ray) {
     for (int a = 0; a < 3; ++a) {
       org[a] = ray.origin[a];
       inv[a] = 1.0f / ray.dir[a];
@@ -61,7 +79,13 @@ struct TraceRay {
     ok[2] = org[w.kz];
     lo = ray.tMin < -kMaxT ? -kMaxT : ray.tMin;
     hi = ray.tMax > kMaxT ? kMaxT : ray.tMax;
-    tMax0 = ray.tMax;
+    tMax0 = ownTMax;
+    for (int a = 0; a < 3; ++a) {
+      o4[a] = _mm_set1_ps(org[a]);
+      inv4[a] = _mm_set1_ps(inv[a]);
+      nearOff[a] = 4 * a + (neg[a] ? 12 : 0);
+      farOff[a] = 4 * a + (neg[a] ? 0 : 12);
+    }
     valid = !std::isnan(w.sz) && std::isfinite(org[0]) && std::isfinite(org[1]) &&
             std::isfinite(org[2]);
   }
@@ -72,25 +96,30 @@ struct TraceRay {
   // past t * det) but never one ending a float step later. So the range ends there: what it
   // lets in between is refused by Best::Take, and each t found is the one of the full range.
   void Narrow(float t) {
-    const float next = std::nextafter(t, std::numeric_limits<float>::infinity());
+    const float next = NextUp(t);
     r.tMax = next < tMax0 ? next : tMax0;
     hi = r.tMax > kMaxT ? kMaxT : r.tMax;
   }
 };
 
-// The closest hit so far.
+// The closest hit so far, and the instance whose mesh the walk is in (`current`).
 struct Best {
   float t = std::numeric_limits<float>::infinity();
   uint32_t id = hit3::kNoId;
+  uint32_t instance = hit3::kNoId;
+  uint32_t current = 0;
   float u = 0.0f, v = 0.0f;
   const TriBlock4* block = nullptr;
   int lane = 0;
 
-  // Equal t goes to the lower id, as the brute-force loop in id order keeps the first.
+  // Equal t goes to the lower (instance, id), as the brute-force loop in that order keeps the
+  // first.
   bool Take(float tt, uint32_t i, float uu, float vv, const TriBlock4* b, int l, TraceRay& tr) {
-    if (!(tt < t || (tt == t && i < id))) return false;
+    if (!(tt < t || (tt == t && (current < instance || (current == instance && i < id)))))
+      return false;
     t = tt;
     id = i;
+    instance = current;
     u = uu;
     v = vv;
     block = b;
@@ -109,14 +138,13 @@ struct ScalarKernels {
   static int Nodes(const BvhNode4& n, const TraceRay& tr, float tNear[4]) {
     int mask = 0;
     for (int k = 0; k < 4; ++k) {
-      float tn = tr.r.tMin, tf = std::numeric_limits<float>::infinity();
+      float tn = tr.r.tMin, tf = tr.r.tMax;
       for (int a = 0; a < 3; ++a) {
         const float nearB = tr.neg[a] ? n.hi[a][k] : n.lo[a][k];
         const float farB = tr.neg[a] ? n.lo[a][k] : n.hi[a][k];
         tn = MaxNan((nearB - tr.org[a]) * tr.inv[a], tn);
         tf = MinNan((farB - tr.org[a]) * tr.inv[a], tf);
       }
-      tf = MinNan(tr.r.tMax, tf);
       tf = tf + std::fabs(tf) * kFarWiden;
       tNear[k] = tn;
       if (tn <= tf) mask |= 1 << k;
@@ -145,17 +173,17 @@ struct ScalarKernels {
 // ---- SSE2 kernels ----
 
 [[gnu::always_inline]] inline int NodesSse(const BvhNode4& n, const TraceRay& tr, float tNear[4]) {
-  __m128 tn = _mm_set1_ps(tr.r.tMin);
-  __m128 tf = _mm_set1_ps(std::numeric_limits<float>::infinity());
-  for (int a = 0; a < 3; ++a) {
-    const __m128 o = _mm_set1_ps(tr.org[a]), inv = _mm_set1_ps(tr.inv[a]);
-    const __m128 nearB = _mm_load_ps(tr.neg[a] ? n.hi[a] : n.lo[a]);
-    const __m128 farB = _mm_load_ps(tr.neg[a] ? n.lo[a] : n.hi[a]);
-    tn = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(nearB, o), inv), tn);
-    tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(farB, o), inv), tf);
-  }
+  const float* base = &n.lo[0][0];
+  const __m128 nx = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.nearOff[0]), tr.o4[0]), tr.inv4[0]);
+  const __m128 ny = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.nearOff[1]), tr.o4[1]), tr.inv4[1]);
+  const __m128 nz = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.nearOff[2]), tr.o4[2]), tr.inv4[2]);
+  const __m128 fx = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.farOff[0]), tr.o4[0]), tr.inv4[0]);
+  const __m128 fy = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.farOff[1]), tr.o4[1]), tr.inv4[1]);
+  const __m128 fz = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(base + tr.farOff[2]), tr.o4[2]), tr.inv4[2]);
+  // The running value second: a NaN slab leaves it as it was.
+  const __m128 tn = _mm_max_ps(nz, _mm_max_ps(ny, _mm_max_ps(nx, _mm_set1_ps(tr.r.tMin))));
+  __m128 tf = _mm_min_ps(fz, _mm_min_ps(fy, _mm_min_ps(fx, _mm_set1_ps(tr.r.tMax))));
   const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
-  tf = _mm_min_ps(_mm_set1_ps(tr.r.tMax), tf);
   tf = _mm_add_ps(tf, _mm_mul_ps(_mm_and_ps(tf, absMask), _mm_set1_ps(kFarWiden)));
   _mm_storeu_ps(tNear, tn);
   return _mm_movemask_ps(_mm_cmple_ps(tn, tf));
@@ -265,8 +293,10 @@ struct Sse2Kernels {
 
 // ---- The walk ----
 
-template <class K>
-inline void WalkClosest(const Bvh4& bvh, TraceRay& tr, Best& best) {
+// Calls leaf(ref, tr) for the leaves the ray reaches, nearest box first, skipping boxes that
+// begin beyond the closest hit so far (tr.r.tMax, narrowed by the leaves).
+template <class K, class Leaf>
+inline void WalkClosest(const Bvh4& bvh, TraceRay& tr, Leaf& leaf) {
   struct Entry {
     uint32_t ref;
     float tNear;
@@ -300,7 +330,7 @@ inline void WalkClosest(const Bvh4& bvh, TraceRay& tr, Best& best) {
       GIMBAL_DCHECK(sp <= kStackSize);
       ref = n.child[order[0]];
     }
-    if (descend) K::LeafClosest(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr, best);
+    if (descend) leaf(ref, tr);
     // The next node that may still hold something at or before the closest hit.
     for (;;) {
       if (sp == 0) return;
@@ -313,8 +343,9 @@ inline void WalkClosest(const Bvh4& bvh, TraceRay& tr, Best& best) {
   }
 }
 
-template <class K>
-inline bool WalkAny(const Bvh4& bvh, const TraceRay& tr) {
+// Whether leaf(ref, tr) is true for a leaf the ray reaches; stops at the first.
+template <class K, class Leaf>
+inline bool WalkAny(const Bvh4& bvh, const TraceRay& tr, Leaf& leaf) {
   uint32_t stack[kStackSize];
   int sp = 0;
   uint32_t ref = bvh.root;
@@ -339,32 +370,119 @@ inline bool WalkAny(const Bvh4& bvh, const TraceRay& tr) {
       GIMBAL_DCHECK(sp <= kStackSize);
       ref = n.child[first];
     }
-    if (descend && K::LeafAny(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr)) return true;
+    if (descend && leaf(ref, tr)) return true;
     if (sp == 0) return false;
     ref = stack[--sp];
   }
 }
 
+// The leaves of a mesh's tree: blocks of triangles.
 template <class K>
-inline bool Closest(const Bvh4& bvh, const ray3& r, hit3& hit) {
+struct MeshClosest {
+  const Bvh4& bvh;
+  Best& best;
+  void operator()(uint32_t ref, TraceRay& tr) {
+    K::LeafClosest(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr, best);
+  }
+};
+
+template <class K>
+struct MeshAny {
+  const Bvh4& bvh;
+  bool operator()(uint32_t ref, const TraceRay& tr) {
+    return K::LeafAny(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr);
+  }
+};
+
+inline ray3 ToObject(const BvhInstance& in, const ray3& r) {
+  const float(*m)[3] = in.toObject;
+  const point3 o = r.origin, d = r.dir;
+  return ray3(point3(o.x * m[0][0] + o.y * m[1][0] + o.z * m[2][0] + m[3][0],
+                     o.x * m[0][1] + o.y * m[1][1] + o.z * m[2][1] + m[3][1],
+                     o.x * m[0][2] + o.y * m[1][2] + o.z * m[2][2] + m[3][2]),
+              point3(d.x * m[0][0] + d.y * m[1][0] + d.z * m[2][0],
+                     d.x * m[0][1] + d.y * m[1][1] + d.z * m[2][1],
+                     d.x * m[0][2] + d.y * m[1][2] + d.z * m[2][2]),
+              r.tMin, r.tMax);
+}
+
+// The leaves of the instances' tree: one instance each, its mesh walked in its own space (or in
+// the world's for the identity), sharing the closest hit and its range with the world ray.
+template <class K>
+struct InstanceClosest {
+  const BvhInstance* instances;
+  Best& best;
+  void operator()(uint32_t ref, TraceRay& tr) {
+    const uint32_t i = LeafFirst(ref);
+    const BvhInstance& in = instances[i];
+    best.current = i;
+    MeshClosest<K> leaf{*in.mesh, best};
+    if (in.identity) {
+      WalkClosest<K>(*in.mesh, tr, leaf);
+      return;
+    }
+    TraceRay object(ToObject(in, tr.r), tr.tMax0);
+    if (!object.valid) return;
+    WalkClosest<K>(*in.mesh, object, leaf);
+    tr.r.tMax = object.r.tMax;
+    tr.hi = object.hi;
+  }
+};
+
+template <class K>
+struct InstanceAny {
+  const BvhInstance* instances;
+  bool operator()(uint32_t ref, const TraceRay& tr) {
+    const BvhInstance& in = instances[LeafFirst(ref)];
+    MeshAny<K> leaf{*in.mesh};
+    if (in.identity) return WalkAny<K>(*in.mesh, tr, leaf);
+    const TraceRay object(ToObject(in, tr.r));
+    return object.valid && WalkAny<K>(*in.mesh, object, leaf);
+  }
+};
+
+// The queries over one tree of triangles (`instances` null) or over a tree of instances.
+template <class K>
+inline bool Closest(const Bvh4& bvh, const BvhInstance* instances, const ray3& r, hit3& hit) {
   TraceRay tr(r);
   if (!tr.valid) return false;
   Best best;
-  WalkClosest<K>(bvh, tr, best);
+  if (instances) {
+    InstanceClosest<K> leaf{instances, best};
+    WalkClosest<K>(bvh, tr, leaf);
+  } else {
+    MeshClosest<K> leaf{bvh, best};
+    WalkClosest<K>(bvh, tr, leaf);
+  }
   if (best.id == hit3::kNoId) return false;
   hit = hit3{};
   hit.t = best.t;
   hit.u = best.u;
   hit.v = best.v;
   hit.primitive = best.id;
-  hit.normal = best.block->Triangle(best.lane).Normal();
+  hit.instance = instances ? best.instance : hit3::kNoId;
+  const point3 n = best.block->Triangle(best.lane).Normal();
+  if (instances && !instances[best.instance].identity) {
+    const float(*c)[3] = instances[best.instance].cofactor;
+    hit.normal = point3(n.x * c[0][0] + n.y * c[1][0] + n.z * c[2][0],
+                        n.x * c[0][1] + n.y * c[1][1] + n.z * c[2][1],
+                        n.x * c[0][2] + n.y * c[1][2] + n.z * c[2][2]);
+  } else {
+    hit.normal = n;
+  }
   return true;
 }
 
 template <class K>
-inline bool Any(const Bvh4& bvh, const ray3& r) {
+inline bool Any(const Bvh4& bvh, const BvhInstance* instances, const ray3& r) {
   const TraceRay tr(r);
-  return tr.valid && WalkAny<K>(bvh, tr);
+  if (!tr.valid) return false;
+  if (instances) {
+    InstanceAny<K> leaf{instances};
+    return WalkAny<K>(bvh, tr, leaf);
+  }
+  MeshAny<K> leaf{bvh};
+  return WalkAny<K>(bvh, tr, leaf);
 }
 
 }  // namespace gimbal::detail

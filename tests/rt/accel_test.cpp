@@ -45,7 +45,10 @@ std::vector<ray3> RandomRays(const aabb3& box, int n, uint32_t seed) {
   return rays;
 }
 
-void ExpectSameHits(const Accel& reference, const Accel& accel, std::span<const ray3> rays) {
+// Bit for bit on instances placed by the identity; on the others a back end may test in the
+// mesh's space (accel.hpp), which moves t, u and v by rounding.
+void ExpectSameHits(const Scene& scene, const Accel& reference, const Accel& accel,
+                    std::span<const ray3> rays) {
   int hits = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
     const std::optional<hit3> want = reference.Intersect(rays[i]);
@@ -54,9 +57,20 @@ void ExpectSameHits(const Accel& reference, const Accel& accel, std::span<const 
     ASSERT_EQ(reference.IntersectP(rays[i]), accel.IntersectP(rays[i])) << "ray " << i;
     if (!want) continue;
     ++hits;
-    ASSERT_EQ(want->t, got->t) << "ray " << i;
-    ASSERT_EQ(want->u, got->u) << "ray " << i;
-    ASSERT_EQ(want->v, got->v) << "ray " << i;
+    ASSERT_LT(want->instance, scene.instances.size());
+    if (scene.instances[want->instance].world == matrix4::Identity) {
+      ASSERT_EQ(want->t, got->t) << "ray " << i;
+      ASSERT_EQ(want->u, got->u) << "ray " << i;
+      ASSERT_EQ(want->v, got->v) << "ray " << i;
+    } else {
+      // As a distance, within a few float steps of the coordinates.
+      const float len = rays[i].dir.Mag();
+      ASSERT_NEAR(want->t * len, got->t * len,
+                  1e-5f * (1.0f + rays[i].origin.Mag() + want->t * len))
+          << "ray " << i;
+      ASSERT_NEAR(want->u, got->u, 1e-4f) << "ray " << i;
+      ASSERT_NEAR(want->v, got->v, 1e-4f) << "ray " << i;
+    }
     ASSERT_EQ(want->primitive, got->primitive) << "ray " << i;
     ASSERT_EQ(want->instance, got->instance) << "ray " << i;
     ASSERT_NEAR(want->normal.x, got->normal.x, 1e-4f * (1.0f + std::abs(want->normal.x)));
@@ -92,7 +106,7 @@ TEST(Accel, BackEndsEqualBruteForceOnPrimitives) {
     SCOPED_TRACE(ToString(kind));
     const auto accel = BuildAccel(scene, kind);
     EXPECT_EQ(accel->Stats().triangles, scene.TriangleCount());
-    ExpectSameHits(*brute, *accel, rays);
+    ExpectSameHits(scene, *brute, *accel, rays);
   }
 }
 

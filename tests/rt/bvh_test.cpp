@@ -4,6 +4,7 @@
 // triangles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "gimbal/core/thread_pool.hpp"
 #include "gimbal/io/load_scene.hpp"
 #include "gimbal/rt/accel.hpp"
 #include "gimbal/scene/primitives.hpp"
@@ -147,10 +149,12 @@ TEST(Bvh, BuildIsTheSameForAnyThreadCount) {
     scene.instances.push_back({0, matrix4::Identity});
   }
   const std::vector<triangle3> tris = scene.WorldTriangles();
-  const detail::Bvh4 one = detail::BuildBvh4(tris, 1);
+  ThreadPool pool1(1);
+  const detail::Bvh4 one = detail::BuildBvh4(tris, pool1);
   ASSERT_GT(one.nodes.size(), 100u);
   for (int threads : {2, 3}) {
-    const detail::Bvh4 other = detail::BuildBvh4(tris, threads);
+    ThreadPool pool(threads);
+    const detail::Bvh4 other = detail::BuildBvh4(tris, pool);
     EXPECT_EQ(one.root, other.root);
     EXPECT_EQ(one.leaves, other.leaves);
     EXPECT_EQ(one.maxDepth, other.maxDepth);
@@ -221,6 +225,131 @@ TEST(Bvh, EqualTrianglesTieToTheLowestId) {
       ASSERT_EQ(brute->IntersectP(r), bvh->IntersectP(r));
     }
   }
+}
+
+}  // namespace
+}  // namespace gimbal
+
+namespace gimbal {
+namespace {
+
+// The closest hit over every instance, each tested in its mesh's space with the ray taken there
+// by its inverse (InverseGeneral, point3 * matrix4, TransformVector), every triangle of the mesh
+// in index order: ties to the lower (instance, primitive).
+std::optional<hit3> ObjectSpaceBrute(const Scene& scene, const ray3& r) {
+  std::optional<hit3> best;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    const std::optional<matrix4> inv = matrix4::InverseGeneral(inst.world);
+    if (!inv) continue;
+    const ray3 o(r.origin * *inv, TransformVector(r.dir, *inv), r.tMin, r.tMax);
+    const WatertightRay w(o);
+    const Mesh& m = scene.meshes[size_t(inst.mesh)];
+    for (size_t t = 0; t < m.TriangleCount(); ++t) {
+      const triangle3 tri(m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]],
+                          m.positions[m.indices[3 * t + 2]]);
+      std::optional<hit3> h = Intersect(o, w, tri);
+      if (h && (!best || h->t < best->t)) {
+        h->instance = uint32_t(i);
+        h->primitive = uint32_t(t);
+        best = h;
+      }
+    }
+  }
+  return best;
+}
+
+// A field of instances of two meshes (rotated, scaled unevenly, mirrored, and some by the
+// identity): each mesh is built once. Hits equal those of each instance tested in its own space
+// bit for bit (t, u, v, ids) through every SIMD path; against brute force over the world
+// triangles they equal it exactly on the identity's instances and within rounding elsewhere,
+// with the world normal.
+TEST(Bvh, InstancesShareTheirMeshAndMatchBruteForce) {
+  Scene scene;
+  scene.meshes.push_back(Sphere(1.0f, 32, 16));
+  scene.meshes.push_back(Torus(1.5f, 0.4f, 48, 16));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int i = 0; i < 60; ++i) {
+    matrix4 world = matrix4::Identity;
+    if (i % 7 != 0) {
+      const point3 scale(1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng),
+                         (i % 5 == 0 ? -1.0f : 1.0f) * (1.0f + 0.5f * u(rng)));
+      world = matrix4::Scale(scale) * matrix4::YRot(3.0f * u(rng)) * matrix4::XRot(3.0f * u(rng)) *
+              matrix4::Translation(point3(12.0f * u(rng), 12.0f * u(rng), 12.0f * u(rng)));
+    }
+    scene.instances.push_back({i % 2, world});
+  }
+  const auto brute = BuildAccel(scene, AccelKind::Brute);
+  std::vector<std::unique_ptr<Accel>> paths;
+  for (SimdLevel l : Levels()) paths.push_back(BuildAccel(scene, AccelKind::Bvh, {2, l}));
+  // Two meshes' trees and a small one over the instances, far fewer nodes than the triangles.
+  EXPECT_EQ(paths[0]->Stats().triangles, scene.TriangleCount());
+  EXPECT_LT(paths[0]->Stats().nodes * 20, scene.TriangleCount());
+  const std::vector<ray3> rays = MakeRays(scene, kSanitized ? 40 : 400, 5);
+  int hits = 0, exact = 0, differ = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const std::optional<hit3> want = ObjectSpaceBrute(scene, rays[i]);
+    for (size_t k = 0; k < paths.size(); ++k) {
+      SCOPED_TRACE(ToString(Levels()[k]));
+      const std::optional<hit3> got = paths[k]->Intersect(rays[i]);
+      ASSERT_EQ(want.has_value(), got.has_value()) << "ray " << i;
+      ASSERT_EQ(want.has_value(), paths[k]->IntersectP(rays[i])) << "ray " << i;
+      if (!want) continue;
+      ASSERT_EQ(want->t, got->t) << "ray " << i;
+      ASSERT_EQ(want->u, got->u) << "ray " << i;
+      ASSERT_EQ(want->v, got->v) << "ray " << i;
+      ASSERT_EQ(want->primitive, got->primitive) << "ray " << i;
+      ASSERT_EQ(want->instance, got->instance) << "ray " << i;
+    }
+    const std::optional<hit3> world = brute->Intersect(rays[i]);
+    const std::optional<hit3> got = paths[0]->Intersect(rays[i]);
+    if (!world && !got) continue;
+    if (!world || !got || world->instance != got->instance || world->primitive != got->primitive) {
+      // Rays aimed at a vertex (MakeRays' kinds 2 to 4) meet it exactly in world space; in the
+      // mesh's space rounding may pick another of its triangles, or pass beside a vertex on the
+      // outline. Random rays agree but for a rare graze.
+      if (i % 5 < 2) ++differ;
+      continue;
+    }
+    ++hits;
+    if (scene.instances[world->instance].world == matrix4::Identity) {
+      ++exact;
+      ExpectSame(world, got, i);
+      continue;
+    }
+    const float len = rays[i].dir.Mag();
+    EXPECT_NEAR(world->t * len, got->t * len,
+                1e-5f * (1.0f + rays[i].origin.Mag() + world->t * len))
+        << "ray " << i;
+    EXPECT_NEAR(world->u, got->u, 1e-2f) << "ray " << i;
+    EXPECT_NEAR(world->v, got->v, 1e-2f) << "ray " << i;
+    EXPECT_LT((world->normal - got->normal).Mag(), 1e-4f * world->normal.Mag()) << "ray " << i;
+  }
+  EXPECT_GT(hits, int(rays.size()) / 4);
+  EXPECT_GT(exact, int(rays.size()) / 100);
+  EXPECT_LE(differ, int(rays.size()) / 100);
+}
+
+// Instances that cannot be inverted or hold NaN are left out; the rest still answer.
+TEST(Bvh, SingularInstancesAreLeftOut) {
+  Scene scene;
+  scene.meshes.push_back(Box(point3(1, 1, 1)));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  matrix4 bad = matrix4::Translation(point3(0, 0, 5));
+  bad._11 = nan;
+  scene.instances.push_back({0, matrix4::Scale(point3(0, 1, 1))});
+  scene.instances.push_back({0, bad});
+  scene.instances.push_back({0, matrix4::Translation(point3(0, 0, 10))});
+  scene.instances.push_back({7, matrix4::Translation(point3(0, 0, 20))});  // no such mesh
+  const auto bvh = BuildAccel(scene, AccelKind::Bvh);
+  const std::optional<hit3> h = bvh->Intersect(ray3(point3(0.1f, 0.2f, -5), point3(0, 0, 1)));
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->instance, 2u);
+  EXPECT_FLOAT_EQ(h->t, 14.0f);
+  EXPECT_LT(h->normal.z, 0.0f);  // the face towards the ray
+  EXPECT_TRUE(bvh->IntersectP(ray3(point3(0.1f, 0.2f, -5), point3(0, 0, 1))));
+  EXPECT_FALSE(bvh->IntersectP(ray3(point3(5, 5, -5), point3(0, 0, 1))));
 }
 
 }  // namespace
