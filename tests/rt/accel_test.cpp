@@ -5,10 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "gimbal/bsp/bsp_tree.hpp"
+#include "gimbal/io/load_scene.hpp"
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/scene/primitives.hpp"
 
@@ -17,6 +22,12 @@ namespace {
 
 // The back ends tested against brute force.
 const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto};
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
 
 Scene Primitives() {
   Scene s;
@@ -162,6 +173,133 @@ TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
     EXPECT_FALSE(accel->IntersectP(ray3(point3(0.2f, 0.2f, -1), point3(nan, 0, 1))));
     EXPECT_FALSE(accel->Intersect(ray3(point3(0.1f, 0.05f, -1), point3(0, 0, 1), 0.0f, 0.5f)));
   }
+}
+
+// Watertightness: rays from points inside a closed mesh, aimed exactly at its vertices, at its
+// edges' midpoints and at random points of its triangles, every one of them hits, and any hit
+// agrees. The suite runs 20,000 rays a mesh and back end (2,000 under the sanitizers);
+// GIMBAL_TEST_WATERTIGHT_RAYS=1000000 runs the million.
+int WatertightRays() {
+  if (const char* env = std::getenv("GIMBAL_TEST_WATERTIGHT_RAYS"))
+    return std::max(1, std::atoi(env));
+  return kSanitized ? 2000 : 20000;
+}
+
+struct ClosedMesh {
+  std::string name;
+  Scene scene;
+  std::vector<point3> inside;  // points well inside, in world space
+};
+
+void ExpectNoRayEscapes(const ClosedMesh& closed, int n, uint32_t seed) {
+  const Mesh& mesh = closed.scene.meshes[0];
+  const matrix4& world = closed.scene.instances[0].world;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<size_t> pickTri(0, mesh.TriangleCount() - 1);
+  std::uniform_int_distribution<size_t> pickIn(0, closed.inside.size() - 1);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<ray3> rays;
+  rays.reserve(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const size_t t = pickTri(rng);
+    const point3 a = mesh.positions[mesh.indices[3 * t]] * world;
+    const point3 b = mesh.positions[mesh.indices[3 * t + 1]] * world;
+    const point3 c = mesh.positions[mesh.indices[3 * t + 2]] * world;
+    point3 target;
+    switch (i % 4) {
+      case 0:
+        target = a;  // a vertex, exactly
+        break;
+      case 1:
+        target = (a + b) * 0.5f;  // an edge's midpoint
+        break;
+      case 2:
+        target = (b + c) * 0.5f;
+        break;
+      default: {
+        const float u = unit(rng), v = unit(rng) * (1.0f - u);
+        target = a + (b - a) * u + (c - a) * v;
+        break;
+      }
+    }
+    const point3 o = closed.inside[pickIn(rng)];
+    rays.emplace_back(o, target - o);
+  }
+  for (AccelKind kind : kBackEnds) {
+    SCOPED_TRACE(closed.name + " " + ToString(kind));
+    const auto accel = BuildAccel(closed.scene, kind);
+    int escaped = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const std::optional<hit3> h = accel->Intersect(rays[i]);
+      const bool any = accel->IntersectP(rays[i]);
+      if (!h || !any) {
+        if (++escaped <= 5)
+          ADD_FAILURE() << "ray " << i << " from (" << rays[i].origin.x << ", " << rays[i].origin.y
+                        << ", " << rays[i].origin.z << ") along (" << rays[i].dir.x << ", "
+                        << rays[i].dir.y << ", " << rays[i].dir.z << ") escapes (closest "
+                        << bool(h) << ", any " << any << ")";
+        continue;
+      }
+      ASSERT_GT(h->t, 0.0f) << "ray " << i;
+      ASSERT_TRUE(std::isfinite(h->t)) << "ray " << i;
+    }
+    EXPECT_EQ(escaped, 0);
+  }
+}
+
+TEST(Accel, NoRayEscapesAClosedMesh) {
+  const int n = WatertightRays();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<ClosedMesh> meshes;
+  {
+    ClosedMesh m{"sphere", {}, {}};
+    m.scene.meshes.push_back(Sphere(1.0f, 24, 12));
+    m.scene.instances.push_back({0, matrix4::Identity});
+    while (m.inside.size() < 64) {
+      const point3 p(u(rng), u(rng), u(rng));
+      if (p.Mag() < 0.8f) m.inside.push_back(p);
+    }
+    meshes.push_back(std::move(m));
+  }
+  {
+    // Placed by a matrix other than the identity: the BVH's two-level path.
+    ClosedMesh m{"torus", {}, {}};
+    m.scene.meshes.push_back(Torus(1.5f, 0.4f, 32, 12));
+    const matrix4 world = matrix4::Scale(point3(1.0f, 0.7f, 1.3f)) * matrix4::XRot(0.6f) *
+                          matrix4::Translation(point3(2.0f, -1.0f, 3.0f));
+    m.scene.instances.push_back({0, world});
+    for (int i = 0; i < 64; ++i) {
+      // Within 0.25 of the tube's centre line (its polygons come within 0.38 of it).
+      const float a = float(i) * 0.7f;
+      const point3 off = point3(u(rng), u(rng), u(rng)) * 0.14f;
+      m.inside.push_back((point3(1.5f * std::cos(a), 0.0f, 1.5f * std::sin(a)) + off) * world);
+    }
+    meshes.push_back(std::move(m));
+  }
+  const std::string bunny = std::string(GIMBAL_DATA_DIR) + "/usr/share/glmark2/models/bunny.obj";
+  if (std::filesystem::exists(bunny)) {
+    // The bunny is closed (every edge is shared by two triangles, opposite ways). Points well
+    // inside: solid by its polygon BSP, and so are six points around each.
+    ClosedMesh m{"bunny", LoadScene(bunny), {}};
+    const BspTree bsp = BspTree::Build(m.scene);
+    const aabb3 box = m.scene.Bounds();
+    const point3 ext = box.max - box.min;
+    const float step = 0.02f * std::max({ext.x, ext.y, ext.z});
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    while (m.inside.size() < 64) {
+      const point3 p = box.min + point3(ext.x * unit(rng), ext.y * unit(rng), ext.z * unit(rng));
+      bool solid = bsp.IsSolid(p);
+      for (int k = 0; k < 6 && solid; ++k) {
+        point3 q = p;
+        q[k / 2] += k % 2 ? step : -step;
+        solid = bsp.IsSolid(q);
+      }
+      if (solid) m.inside.push_back(p);
+    }
+    meshes.push_back(std::move(m));
+  }
+  for (size_t i = 0; i < meshes.size(); ++i) ExpectNoRayEscapes(meshes[i], n, uint32_t(i + 1));
 }
 
 }  // namespace
