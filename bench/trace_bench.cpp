@@ -381,12 +381,24 @@ struct Experiment {
 const Experiment& TheExperiment() {
   static const Experiment e = [] {
     Experiment x;
-    x.scene.meshes.push_back(Teapot(1.0f, 14));
-    x.scene.meshes.push_back(Torus(0.8f, 0.25f, 48, 24));
-    x.scene.meshes.push_back(Plane(8.0f, 8.0f));
+    Scene parts;
+    parts.meshes.push_back(Teapot(1.0f, 14));
+    parts.meshes.push_back(Torus(0.8f, 0.25f, 48, 24));
+    parts.meshes.push_back(Plane(8.0f, 8.0f));
+    parts.instances.push_back({0, matrix4::Identity});
+    parts.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
+    parts.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
+    // One mesh in world space, as bench/bsp_bench.cpp traces it: every back end then tests the
+    // same triangles and gives brute force's hits to the bit (instances placed by other
+    // matrices are tested in their meshes' space, within rounding).
+    Mesh world;
+    for (const triangle3& t : parts.WorldTriangles())
+      for (const point3& p : {t.a, t.b, t.c}) {
+        world.indices.push_back(uint32_t(world.positions.size()));
+        world.positions.push_back(p);
+      }
+    x.scene.meshes.push_back(std::move(world));
     x.scene.instances.push_back({0, matrix4::Identity});
-    x.scene.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
-    x.scene.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
     x.brute = BuildAccel(x.scene, AccelKind::Brute);
     x.fast = BuildAccel(x.scene, Kind());
     x.bsp = BuildAccel(x.scene, AccelKind::Bsp);

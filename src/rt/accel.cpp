@@ -1,5 +1,5 @@
 // The back ends behind Accel: the brute-force loop, the polygon BSP tree, and the choice of
-// the default.
+// the default (the BVH of bvh_accel.cpp).
 #include "gimbal/rt/accel.hpp"
 
 #include <chrono>
@@ -127,10 +127,10 @@ std::unique_ptr<Accel> BuildAccel(const Scene& scene, AccelKind kind, const Acce
     case AccelKind::Brute:
       accel = std::make_unique<BruteAccel>(detail::GatherWorld(scene));
       break;
-    case AccelKind::Auto:
     case AccelKind::Bsp:
       accel = std::make_unique<BspAccel>(detail::GatherWorld(scene));
       break;
+    case AccelKind::Auto:  // the BVH: see accel.hpp
     case AccelKind::Bvh:
       accel = detail::MakeBvhAccel(scene, options);
       break;

@@ -30,7 +30,9 @@ namespace gimbal {
 // Brute: every triangle for every ray (the reference). Bsp: the polygon BSP tree of
 // bsp/bsp_tree.hpp. Bvh: a bounding volume hierarchy, built by the binned surface area heuristic
 // on AccelOptions::threads and collapsed to four children a node, with SIMD node and triangle
-// tests.
+// tests; instanced scenes get two levels, each mesh built once. Auto is the BVH: on 1920x1080
+// primary rays it traces the bunny about 6 times as fast as the BSP tree and a Quake III level
+// about 30 times, and builds faster (figures in the commit that made it the default).
 enum class AccelKind { Auto, Brute, Bsp, Bvh };
 
 const char* ToString(AccelKind kind);  // "auto", "brute", "bsp", "bvh"
