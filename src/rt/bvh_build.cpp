@@ -9,6 +9,8 @@
 // No recursion: the builds and the collapse keep explicit stacks, and from binary depth
 // kMaxSahDepth on a range is split at its median, so the depth stays below kMaxSahDepth +
 // log2(triangles) + 1 and the traversal's fixed stack holds.
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -28,22 +30,22 @@ constexpr int kMaxSahDepth = 40;
 constexpr double kTraversalCost = 1.0;
 constexpr double kBlockCost = 1.0;
 
-struct Ref {
-  float lo[3], hi[3];
-  float c[3];  // the box's centre
-  uint32_t id;
+// Four floats a vector, the fourth 0, so that boxes grow by SSE2's minps and maxps.
+struct alignas(16) Ref {
+  float lo[4] = {0, 0, 0, 0};
+  float hi[4] = {0, 0, 0, 0};
+  float c[4] = {0, 0, 0, 0};  // the box's centre
+  uint32_t id = 0;
 };
 
-struct Box {
-  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                 std::numeric_limits<float>::infinity()};
-  float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                 -std::numeric_limits<float>::infinity()};
-  void Grow(const float l[3], const float h[3]) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], l[a]);
-      hi[a] = std::max(hi[a], h[a]);
-    }
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+struct alignas(16) Box {
+  float lo[4] = {kInf, kInf, kInf, kInf};
+  float hi[4] = {-kInf, -kInf, -kInf, -kInf};
+  void Grow(const float* l, const float* h) {
+    _mm_store_ps(lo, _mm_min_ps(_mm_load_ps(lo), _mm_load_ps(l)));
+    _mm_store_ps(hi, _mm_max_ps(_mm_load_ps(hi), _mm_load_ps(h)));
   }
   void Grow(const Box& b) { Grow(b.lo, b.hi); }
   // Half the surface area, in double: boxes near float's range would overflow in float.
@@ -64,9 +66,18 @@ struct BNode {
 
 double Blocks(size_t n) { return double((n + 3) / 4); }
 
-int BinOf(float c, double cmin, double scale) {
-  const double b = (double(c) - cmin) * scale;
-  return b <= 0.0 ? 0 : (b >= kBins - 1 ? kBins - 1 : int(b));
+// The bin of a centre: (c - cmin) * scale clamped to the bins; c >= cmin, so the product is
+// finite or +infinity (coordinates near float's range), never NaN.
+int BinOf(float c, float cmin, float scale) {
+  const float b = (c - cmin) * scale;
+  return b < float(kBins - 1) ? (b > 0.0f ? int(b) : 0) : kBins - 1;
+}
+
+// kBins over the centres' extent along `axis`, or 0 when they do not spread enough to bin.
+float BinScale(const Box& centres, int axis) {
+  const double extent = double(centres.hi[axis]) - centres.lo[axis];
+  if (!(extent > 1e-30)) return 0.0f;
+  return float(kBins / extent * (1.0 - 1e-6));  // a hair less: the last centre in the last bin
 }
 
 struct Split {
@@ -78,34 +89,41 @@ struct Split {
 // The best binned split of refs[begin, end) with bounds `box`, or axis -1 when the centres do
 // not spread along any axis.
 Split FindSplit(const Ref* refs, size_t n, const Box& centres) {
+  float scale[3], cmin[3];
+  for (int a = 0; a < 3; ++a) {
+    scale[a] = BinScale(centres, a);
+    cmin[a] = centres.lo[a];
+  }
+  // One pass over the refs for the three axes.
+  std::array<std::array<Box, kBins>, 3> boxes;
+  std::array<std::array<size_t, kBins>, 3> counts{};
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const int b = BinOf(refs[i].c[a], cmin[a], scale[a]);
+      boxes[size_t(a)][size_t(b)].Grow(refs[i].lo, refs[i].hi);
+      ++counts[size_t(a)][size_t(b)];
+    }
   Split best;
   for (int axis = 0; axis < 3; ++axis) {
-    const double cmin = centres.lo[axis], extent = double(centres.hi[axis]) - cmin;
-    if (!(extent > 0.0)) continue;
-    const double scale = kBins / extent;
-    std::array<Box, kBins> boxes;
-    std::array<size_t, kBins> counts{};
-    for (size_t i = 0; i < n; ++i) {
-      const int b = BinOf(refs[i].c[axis], cmin, scale);
-      boxes[size_t(b)].Grow(refs[i].lo, refs[i].hi);
-      ++counts[size_t(b)];
-    }
+    if (scale[axis] == 0.0f) continue;
+    const auto& bx = boxes[size_t(axis)];
+    const auto& ct = counts[size_t(axis)];
     // Right-to-left sweep: the area and count of bins [b, kBins).
     std::array<double, kBins> rightArea{};
     std::array<size_t, kBins> rightCount{};
     Box acc;
     size_t cnt = 0;
     for (int b = kBins - 1; b > 0; --b) {
-      acc.Grow(boxes[size_t(b)]);
-      cnt += counts[size_t(b)];
+      acc.Grow(bx[size_t(b)]);
+      cnt += ct[size_t(b)];
       rightArea[size_t(b)] = acc.Area();
       rightCount[size_t(b)] = cnt;
     }
     Box left;
     size_t leftCount = 0;
     for (int b = 1; b < kBins; ++b) {
-      left.Grow(boxes[size_t(b - 1)]);
-      leftCount += counts[size_t(b - 1)];
+      left.Grow(bx[size_t(b - 1)]);
+      leftCount += ct[size_t(b - 1)];
       if (leftCount == 0 || rightCount[size_t(b)] == 0) continue;
       const double cost =
           left.Area() * double(leftCount) + rightArea[size_t(b)] * double(rightCount[size_t(b)]);
@@ -157,8 +175,8 @@ struct Builder {
             kTraversalCost + (area > 0.0 ? kBlockCost / 4.0 * s.cost / area : 0.0);
         if (s.axis >= 0) {
           if (n <= maxLeaf && leafCost <= splitCost) continue;
-          const double cmin = centres.lo[s.axis];
-          const double scale = kBins / (double(centres.hi[s.axis]) - cmin);
+          const float cmin = centres.lo[s.axis];
+          const float scale = BinScale(centres, s.axis);
           Ref* m = std::partition(
               r, r + n, [&](const Ref& ref) { return BinOf(ref.c[s.axis], cmin, scale) < s.bin; });
           mid = size_t(m - r);

@@ -53,30 +53,36 @@ inline float NextUp(float t) {
 // direction, the permuted origin and shears, and the range the triangle test clamps to.
 struct TraceRay {
   ray3 r;  // r.tMax narrows to just past the closest hit so far (see Narrow)
-  WatertightRay w;
   float org[3], inv[3];
   int neg[3];    // 1 where the direction's sign bit is set: the near side of a slab is hi
-  float ok[3];   // org[kx], org[ky], org[kz]
   float lo, hi;  // [tMin, tMax] within float's range
-  bool valid;    // false: nothing can be hit (a direction or origin that is not finite)
-  float tMax0;   // the ray's own tMax
+  // False: nothing can be hit (an origin or direction that is not finite, or a direction of 0).
+  // A direction so short that the watertight shears overflow stays valid and gets NaN shears,
+  // which no triangle passes, in every kernel.
+  bool valid;
+  float tMax0;  // the ray's own tMax
   // For the SSE2 node test: the origin and reciprocal broadcast, and for each axis the offsets
   // (in floats from BvhNode4::lo) of the near and the far bounds.
   __m128 o4[3], inv4[3];
   int nearOff[3], farOff[3];
+  // The watertight test's constants, made by Shear at the first leaf: most rays of a frame
+  // miss at the nodes and never need them.
+  mutable bool sheared = false;
+  mutable WatertightRay w;
+  mutable float ok[3];  // org[kx], org[ky], org[kz]
 
   // `ownTMax`: the tMax of the ray this one stands for (an instance's object-space ray starts
   // with the world ray's narrowed range).
   explicit TraceRay(const ray3& ray) : TraceRay(ray, ray.tMax) {}
-  TraceRay(const ray3& ray, float ownTMax) : r(ray), w(ray) {
+  TraceRay(const ray3& ray, float ownTMax) : r(ray) {
+    bool finite = true, zero = true;
     for (int a = 0; a < 3; ++a) {
       org[a] = ray.origin[a];
       inv[a] = 1.0f / ray.dir[a];
       neg[a] = std::signbit(ray.dir[a]) ? 1 : 0;
+      finite = finite && std::isfinite(org[a]) && std::isfinite(ray.dir[a]);
+      zero = zero && ray.dir[a] == 0.0f;
     }
-    ok[0] = org[w.kx];
-    ok[1] = org[w.ky];
-    ok[2] = org[w.kz];
     lo = ray.tMin < -kMaxT ? -kMaxT : ray.tMin;
     hi = ray.tMax > kMaxT ? kMaxT : ray.tMax;
     tMax0 = ownTMax;
@@ -86,8 +92,15 @@ struct TraceRay {
       nearOff[a] = 4 * a + (neg[a] ? 12 : 0);
       farOff[a] = 4 * a + (neg[a] ? 0 : 12);
     }
-    valid = !std::isnan(w.sz) && std::isfinite(org[0]) && std::isfinite(org[1]) &&
-            std::isfinite(org[2]);
+    valid = finite && !zero;
+  }
+  void Shear() const {
+    if (sheared) return;
+    w = WatertightRay(r);
+    ok[0] = org[w.kx];
+    ok[1] = org[w.ky];
+    ok[2] = org[w.kz];
+    sheared = true;
   }
   // After a hit at t, what can still win is a hit before t, or one at t with a lower id. The
   // brute-force loop tests each triangle against the range its predecessors narrowed, which
@@ -382,6 +395,7 @@ struct MeshClosest {
   const Bvh4& bvh;
   Best& best;
   void operator()(uint32_t ref, TraceRay& tr) {
+    tr.Shear();
     K::LeafClosest(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr, best);
   }
 };
@@ -390,6 +404,7 @@ template <class K>
 struct MeshAny {
   const Bvh4& bvh;
   bool operator()(uint32_t ref, const TraceRay& tr) {
+    tr.Shear();
     return K::LeafAny(bvh.blocks.data() + LeafFirst(ref), LeafBlocks(ref), tr);
   }
 };
