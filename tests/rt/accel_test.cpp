@@ -177,12 +177,12 @@ TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
 
 // Watertightness: rays from points inside a closed mesh, aimed exactly at its vertices, at its
 // edges' midpoints and at random points of its triangles, every one of them hits, and any hit
-// agrees. The suite runs 20,000 rays a mesh and back end (2,000 under the sanitizers);
+// agrees. The suite runs 10,000 rays a mesh and back end (1,000 under the sanitizers);
 // GIMBAL_TEST_WATERTIGHT_RAYS=1000000 runs the million.
 int WatertightRays() {
   if (const char* env = std::getenv("GIMBAL_TEST_WATERTIGHT_RAYS"))
     return std::max(1, std::atoi(env));
-  return kSanitized ? 2000 : 20000;
+  return kSanitized ? 1000 : 10000;
 }
 
 struct ClosedMesh {

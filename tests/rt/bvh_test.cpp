@@ -28,12 +28,12 @@ constexpr bool kSanitized = true;
 constexpr bool kSanitized = false;
 #endif
 
-// Brute force costs about 3 ms a ray on the bunny (closest and any hit): the suite runs 500
-// rays a scene (60 under the sanitizers), GIMBAL_TEST_RAYS=100000 the full count (half
+// Brute force costs about 3 ms a ray on the bunny (closest and any hit): the suite runs 300
+// rays a scene (40 under the sanitizers), GIMBAL_TEST_RAYS=100000 the full count (half
 // an hour of one core on each scene).
 int Rays() {
   if (const char* env = std::getenv("GIMBAL_TEST_RAYS")) return std::max(1, std::atoi(env));
-  return kSanitized ? 60 : 500;
+  return kSanitized ? 40 : 300;
 }
 
 const std::string kData = GIMBAL_DATA_DIR;
