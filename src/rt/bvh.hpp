@@ -28,6 +28,9 @@ constexpr uint32_t kEmptyChild = 0xFFFFFFFFu;
 constexpr int kBlockShift = 27;
 constexpr uint32_t kFirstMask = (1u << kBlockShift) - 1;
 constexpr int kMaxLeafTriangles = 8;  // two blocks
+// The build's bound on the depth of a four-wide tree (see bvh_build.cpp), which sizes the
+// traversal's stack: three children wait at most a level.
+constexpr size_t kMaxWideDepth = 80;
 
 inline bool IsLeaf(uint32_t ref) { return (ref & kLeafBit) != 0; }
 inline uint32_t LeafFirst(uint32_t ref) { return ref & kFirstMask; }

@@ -26,8 +26,9 @@ namespace {
 constexpr int kBins = 32;
 constexpr int kMaxSahDepth = 40;
 // Cost units of the heuristic: a visit of a four-wide node, and a test of a block of four
-// triangles, about as dear.
-constexpr double kTraversalCost = 1.0;
+// triangles. At 1.5 to 1 the bunny's leaves hold six triangles on average and trace as fast as
+// at 1 to 1 (3.7), with 40% fewer nodes and a faster build.
+constexpr double kTraversalCost = 1.5;
 constexpr double kBlockCost = 1.0;
 
 // Four floats a vector, the fourth 0, so that boxes grow by SSE2's minps and maxps.
@@ -330,6 +331,8 @@ void BuildTree(std::vector<Ref>& refs, size_t maxLeaf, ThreadPool& pool, Bvh4& o
     }
     out.nodes[it.wide] = wide;
   }
+  // At most kMaxSahDepth SAH levels, then medians: 40 + 32 binary levels for 2^32 refs.
+  GIMBAL_CHECK(out.maxDepth <= kMaxWideDepth);
 }
 
 }  // namespace

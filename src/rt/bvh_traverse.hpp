@@ -36,8 +36,8 @@ namespace gimbal::detail {
 
 constexpr float kMaxT = std::numeric_limits<float>::max();
 constexpr float kFarWiden = 0x1p-20f;
-// The deepest four-wide tree (see bvh_build.cpp) pushes at most three children a level.
-constexpr int kStackSize = 256;
+// The deepest four-wide tree pushes at most three children a level.
+constexpr int kStackSize = 3 * int(kMaxWideDepth) + 4;
 
 // The next float above a finite t (std::nextafter is a library call).
 inline float NextUp(float t) {

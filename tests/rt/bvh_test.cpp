@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -329,6 +330,34 @@ TEST(Bvh, InstancesShareTheirMeshAndMatchBruteForce) {
   EXPECT_GT(hits, int(rays.size()) / 4);
   EXPECT_GT(exact, int(rays.size()) / 100);
   EXPECT_LE(differ, int(rays.size()) / 100);
+}
+
+// Triangles at x = 1.5^i: the binned heuristic peels them off a few at a time (the far ones
+// leave bin 0 one bin width at a time), a deep tree that must stay within the traversal's stack
+// and find what brute force finds.
+TEST(Bvh, GeometricSpacingStaysShallow) {
+  Mesh m;
+  for (int i = 0; i < 200; ++i) {
+    const float x = std::pow(1.5f, float(i));
+    const uint32_t k = uint32_t(m.positions.size());
+    m.positions.push_back({x, 0, 0});
+    m.positions.push_back({x, 1, 0});
+    m.positions.push_back({x, 0, 1});
+    m.indices.insert(m.indices.end(), {k, k + 1, k + 2});
+  }
+  Scene scene;
+  scene.meshes.push_back(m);
+  scene.instances.push_back({0, matrix4::Identity});
+  const auto bvh = BuildAccel(scene, AccelKind::Bvh);
+  EXPECT_GT(bvh->Stats().maxDepth, 8u);  // a balanced tree would have 4 levels
+  EXPECT_LE(bvh->Stats().maxDepth, detail::kMaxWideDepth);
+  const auto brute = BuildAccel(scene, AccelKind::Brute);
+  for (int i = 0; i < 200; i += 7) {
+    const ray3 r(point3(std::pow(1.5f, float(i)) * 0.9f, 0.2f, 0.2f), point3(1, 0, 0));
+    ExpectSame(brute->Intersect(r), bvh->Intersect(r), size_t(i));
+    const ray3 back(point3(std::pow(1.5f, float(i)) * 1.1f, 0.2f, 0.2f), point3(-1, 0, 0));
+    ExpectSame(brute->Intersect(back), bvh->Intersect(back), size_t(i));
+  }
 }
 
 // Instances that cannot be inverted or hold NaN are left out; the rest still answer.
