@@ -31,8 +31,9 @@ namespace gimbal {
 // bsp/bsp_tree.hpp. Bvh: a bounding volume hierarchy, built by the binned surface area heuristic
 // on AccelOptions::threads and collapsed to four children a node, with SIMD node and triangle
 // tests; instanced scenes get two levels, each mesh built once. Auto is the BVH: on 1920x1080
-// primary rays it traces the bunny about 6 times as fast as the BSP tree and a Quake III level
-// about 30 times, and builds faster (figures in the commit that made it the default).
+// primary rays from a framing camera, one thread, it traces the bunny about 5 times as fast as
+// the BSP tree (10 against 1.9 M rays/s) and ctf_inyard about 28 times (3.1 against 0.11), and
+// builds in 60 ms against 970 (bunny) and 40 against 250 (ctf_inyard).
 enum class AccelKind { Auto, Brute, Bsp, Bvh };
 
 const char* ToString(AccelKind kind);  // "auto", "brute", "bsp", "bvh"
