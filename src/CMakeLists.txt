@@ -134,7 +134,8 @@ gimbal_module(rt SOURCES
   rt/bvh_build.cpp
   rt/bvh.cpp
   rt/bvh_avx2.cpp
-  rt/bvh_accel.cpp)
+  rt/bvh_accel.cpp
+  rt/kdtree.cpp)
 
 set(_objects)
 foreach(m ${GIMBAL_MODULES})

@@ -7,6 +7,7 @@
 #include "bvh_accel.hpp"
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/core/check.hpp"
+#include "kdtree.hpp"
 #include "soup.hpp"
 
 namespace gimbal {
@@ -97,12 +98,15 @@ const char* ToString(AccelKind kind) {
       return "bsp";
     case AccelKind::Bvh:
       return "bvh";
+    case AccelKind::KdTree:
+      return "kdtree";
   }
   return "?";
 }
 
 std::optional<AccelKind> ParseAccelKind(std::string_view name) {
-  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh})
+  for (AccelKind k :
+       {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree})
     if (name == ToString(k)) return k;
   return std::nullopt;
 }
@@ -133,6 +137,9 @@ std::unique_ptr<Accel> BuildAccel(const Scene& scene, AccelKind kind, const Acce
     case AccelKind::Auto:  // the BVH: see accel.hpp
     case AccelKind::Bvh:
       accel = detail::MakeBvhAccel(scene, options);
+      break;
+    case AccelKind::KdTree:
+      accel = detail::MakeKdTreeAccel(detail::GatherWorld(scene), options);
       break;
   }
   GIMBAL_CHECK(accel);

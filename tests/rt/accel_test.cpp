@@ -21,7 +21,8 @@ namespace gimbal {
 namespace {
 
 // The back ends tested against brute force.
-const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto};
+const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree,
+                                          AccelKind::Auto};
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 constexpr bool kSanitized = true;
@@ -103,7 +104,8 @@ void ExpectSameHits(const Scene& scene, const Accel& reference, const Accel& acc
 }
 
 TEST(Accel, NamesRoundTrip) {
-  for (AccelKind k : {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh})
+  for (AccelKind k :
+       {AccelKind::Auto, AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree})
     EXPECT_EQ(ParseAccelKind(ToString(k)), k);
   EXPECT_FALSE(ParseAccelKind("octree"));
 }
@@ -141,7 +143,8 @@ TEST(Accel, HitIdsNameTheInstanceAndTheMeshTriangle) {
 
 TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
   Scene scene;
-  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto}) {
+  for (AccelKind kind :
+       {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree, AccelKind::Auto}) {
     const auto empty = BuildAccel(scene, kind);  // no triangles at all
     EXPECT_FALSE(empty->Intersect(ray3(point3(0, 0, 0), point3(0, 0, 1))));
   }
@@ -157,7 +160,8 @@ TEST(Accel, DegenerateInputHitsNothingAndDoesNotCrash) {
   scene.meshes.push_back(m);
   scene.instances.push_back({0, matrix4::Identity});
   scene.instances.push_back({5, matrix4::Identity});  // no such mesh
-  for (AccelKind kind : {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::Auto}) {
+  for (AccelKind kind :
+       {AccelKind::Brute, AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree, AccelKind::Auto}) {
     SCOPED_TRACE(ToString(kind));
     const auto accel = BuildAccel(scene, kind);
     const std::optional<hit3> h = accel->Intersect(ray3(point3(0.2f, 0.2f, -1), point3(0, 0, 1)));

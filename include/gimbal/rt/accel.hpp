@@ -34,7 +34,8 @@ namespace gimbal {
 // primary rays from a framing camera, one thread, it traces the bunny about 5 times as fast as
 // the BSP tree (10 against 1.9 M rays/s) and ctf_inyard about 28 times (3.1 against 0.11), and
 // builds in 60 ms against 970 (bunny) and 40 against 250 (ctf_inyard).
-enum class AccelKind { Auto, Brute, Bsp, Bvh };
+// KdTree: the SAH kd-tree (an axis-aligned BSP) of src/rt/kdtree.hpp.
+enum class AccelKind { Auto, Brute, Bsp, Bvh, KdTree };
 
 const char* ToString(AccelKind kind);  // "auto", "brute", "bsp", "bvh"
 std::optional<AccelKind> ParseAccelKind(std::string_view name);
