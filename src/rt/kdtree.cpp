@@ -125,6 +125,9 @@ aabb3 ClippedBox(const triangle3& t, const aabb3& voxel, const aabb3& fallback) 
     for (int side = 0; side < 2 && n > 0; ++side) {
       const double plane = side == 0 ? double(voxel.min[k]) : double(voxel.max[k]);
       const double sign = side == 0 ? 1.0 : -1.0;  // inside: sign * (x - plane) >= 0
+      bool allInside = true;
+      for (int i = 0; i < n && allInside; ++i) allInside = sign * (in[i].v[k] - plane) >= 0.0;
+      if (allInside) continue;  // most planes of a cell cut nothing
       int m = 0;
       for (int i = 0; i < n; ++i) {
         const P& p = in[i];
@@ -247,6 +250,7 @@ class Builder {
     const double area = Area(ext[0], ext[1], ext[2]);
     if (!(area > 0.0) || !std::isfinite(area)) return best;
     const double kt = options_.traversalCost, ki = options_.intersectCost;
+    const double invArea = 1.0 / area;
     for (int k = 0; k < 3; ++k) {
       if (!(ext[k] > minCell_)) continue;
       const double e1 = ext[(k + 1) % 3], e2 = ext[(k + 2) % 3];
@@ -262,7 +266,7 @@ class Builder {
         nr -= planar + ends;
         if (pos > v.min[k] && pos < v.max[k]) {
           const double dl = double(pos) - v.min[k], dr = double(v.max[k]) - pos;
-          const double pl = (cap + ring * dl) / area, pr = (cap + ring * dr) / area;
+          const double pl = (cap + ring * dl) * invArea, pr = (cap + ring * dr) * invArea;
           auto cost = [&](size_t l, size_t r) {
             const double c = kt + ki * (pl * double(l) + pr * double(r));
             return l == 0 || r == 0 ? c * options_.emptyBonus : c;
@@ -297,16 +301,6 @@ class Builder {
     l.voxel.max[int(k)] = p.pos;
     r.voxel.min[int(k)] = p.pos;
     l.depth = r.depth = w.depth + 1;
-    for (size_t j = 0; j < 3; ++j) {
-      Events& el = l.ev[j];
-      Events& er = r.ev[j];
-      el.reserve(w.ev[j].size() / 2 + 16);
-      er.reserve(w.ev[j].size() / 2 + 16);
-      for (const Event& e : w.ev[j]) {
-        if (side[e.tri] == kLeftOnly) el.push_back(e);
-        if (side[e.tri] == kRightOnly) er.push_back(e);
-      }
-    }
     uint32_t onlyLeft = 0, onlyRight = 0;
     std::array<Events, 3> newL, newR;
     for (const Event& e : w.ev[k]) {
@@ -329,18 +323,31 @@ class Builder {
     uint32_t straddling = 0;
     for (const Event& e : newL[k])
       if (e.type != kEnd) ++straddling;
+    // Each child's list: the parent's events of the triangles on its side alone, in order,
+    // merged with the cut triangles' new ones, sorted; sized exactly, in one allocation.
     for (size_t j = 0; j < 3; ++j) {
       std::sort(newL[j].begin(), newL[j].end());
       std::sort(newR[j].begin(), newR[j].end());
-      Events ml, mr;
-      ml.reserve(l.ev[j].size() + newL[j].size());
-      mr.reserve(r.ev[j].size() + newR[j].size());
-      std::merge(l.ev[j].begin(), l.ev[j].end(), newL[j].begin(), newL[j].end(),
-                 std::back_inserter(ml));
-      std::merge(r.ev[j].begin(), r.ev[j].end(), newR[j].begin(), newR[j].end(),
-                 std::back_inserter(mr));
-      l.ev[j] = std::move(ml);
-      r.ev[j] = std::move(mr);
+      size_t nl = newL[j].size(), nr = newR[j].size();
+      for (const Event& e : w.ev[j]) {
+        nl += side[e.tri] == kLeftOnly;
+        nr += side[e.tri] == kRightOnly;
+      }
+      l.ev[j].resize(nl);
+      r.ev[j].resize(nr);
+      size_t ol = 0, orr = 0, xl = 0, xr = 0;
+      const Events &al = newL[j], &ar = newR[j];
+      for (const Event& e : w.ev[j]) {
+        if (side[e.tri] == kLeftOnly) {
+          while (xl < al.size() && al[xl] < e) l.ev[j][ol++] = al[xl++];
+          l.ev[j][ol++] = e;
+        } else if (side[e.tri] == kRightOnly) {
+          while (xr < ar.size() && ar[xr] < e) r.ev[j][orr++] = ar[xr++];
+          r.ev[j][orr++] = e;
+        }
+      }
+      while (xl < al.size()) l.ev[j][ol++] = al[xl++];
+      while (xr < ar.size()) r.ev[j][orr++] = ar[xr++];
       w.ev[j] = Events();  // the parent's are done with
     }
     l.count = onlyLeft + straddling;
