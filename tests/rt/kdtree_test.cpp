@@ -332,6 +332,33 @@ TEST(KdTree, AxisAlignedBoxesEqualBruteForce) {
   CheckScene(OneMesh(Plane(10.0f, 10.0f, 16, 16)), kSanitized ? 300 : 2000, 26, true, "plane");
 }
 
+// Long slivers across the scene among small triangles: a ray meets a sliver in one leaf at a
+// point beyond it, and a small triangle in a later leaf may lie nearer; the walk must not stop
+// at the first leaf with a hit. Duplicates of slivers make ties between leaves.
+TEST(KdTree, HitsBeyondTheLeafEqualBruteForce) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> u(-4.0f, 4.0f), small(-0.2f, 0.2f);
+  Mesh m;
+  auto add = [&](const point3& a, const point3& b, const point3& c) {
+    for (const point3& p : {a, b, c}) {
+      m.indices.push_back(uint32_t(m.positions.size()));
+      m.positions.push_back(p);
+    }
+  };
+  for (int i = 0; i < 150; ++i) {
+    const point3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    const point3 c = a + point3(small(rng), small(rng), small(rng));
+    add(a, b, c);
+    if (i % 10 == 0) add(a, b, c);  // a duplicate, with the higher index
+  }
+  for (int i = 0; i < 600; ++i) {
+    const point3 a(u(rng), u(rng), u(rng));
+    add(a, a + point3(small(rng), small(rng), small(rng)),
+        a + point3(small(rng), small(rng), small(rng)));
+  }
+  CheckScene(OneMesh(m), kSanitized ? 500 : 5000, 32, true, "slivers");
+}
+
 TEST(KdTree, DegenerateInputEqualsBruteForce) {
   Mesh m = Sphere(1.0f, 16, 8);
   const float nan = std::numeric_limits<float>::quiet_NaN();
