@@ -23,6 +23,8 @@ constexpr size_t kStackSize = 64;
 static_assert(kMaxDepth < kStackSize);
 // The top levels build on one thread; the subtrees from this depth are tasks.
 constexpr int kTaskDepth = 5;
+// Above it, nodes of this many triangles sweep and split their three axes as three tasks.
+constexpr uint32_t kParallelCount = 4096;
 // The position tolerance of the walk, relative to the largest coordinate of the scene and the
 // ray's origin: 64 float ulps. The watertight test's sheared coordinates and its t carry a few
 // ulps of that magnitude; the clipped boxes of the build are rounded outwards.
@@ -184,9 +186,10 @@ struct Plane {
 
 class Builder {
  public:
+  // `pool`: where the top levels run their axes (null: on the calling thread).
   Builder(std::span<const triangle3> tris, const KdBuildOptions& o, size_t depthBound,
-          double minCell)
-      : tris_(tris), options_(o), depthBound_(depthBound), minCell_(minCell) {}
+          double minCell, ThreadPool* pool)
+      : tris_(tris), options_(o), depthBound_(depthBound), minCell_(minCell), pool_(pool) {}
 
   std::vector<BuildNode> nodes;
   std::vector<uint32_t> indices;
@@ -242,41 +245,53 @@ class Builder {
 
   // The sweep of Wald and Havran: at each position, the triangles ending there leave the count
   // above, the planar ones are tried on either side, and the starting ones join the count below.
+  // The three axes run as tasks at the top levels; the first least cost in axis order wins, as
+  // on one thread.
   Plane FindPlane(const Work& w) const {
+    std::array<Plane, 3> best;
+    if (pool_ && w.count >= kParallelCount) {
+      pool_->Run(3, [&](int k, int) { best[size_t(k)] = Sweep(w, k); });
+    } else {
+      for (int k = 0; k < 3; ++k) best[size_t(k)] = Sweep(w, k);
+    }
+    Plane p;
+    for (const Plane& b : best)
+      if (b.cost < p.cost) p = b;
+    return p;
+  }
+
+  Plane Sweep(const Work& w, int k) const {
     Plane best;
     const aabb3& v = w.voxel;
     const double ext[3] = {double(v.max.x) - v.min.x, double(v.max.y) - v.min.y,
                            double(v.max.z) - v.min.z};
     const double area = Area(ext[0], ext[1], ext[2]);
-    if (!(area > 0.0) || !std::isfinite(area)) return best;
+    if (!(area > 0.0) || !std::isfinite(area) || !(ext[k] > minCell_)) return best;
     const double kt = options_.traversalCost, ki = options_.intersectCost;
     const double invArea = 1.0 / area;
-    for (int k = 0; k < 3; ++k) {
-      if (!(ext[k] > minCell_)) continue;
-      const double e1 = ext[(k + 1) % 3], e2 = ext[(k + 2) % 3];
-      const double cap = 2.0 * e1 * e2, ring = 2.0 * (e1 + e2);
-      const Events& ev = w.ev[size_t(k)];
-      size_t nl = 0, nr = w.count;
-      for (size_t i = 0; i < ev.size();) {
-        const float pos = ev[i].pos;
-        size_t ends = 0, planar = 0, starts = 0;
-        for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kEnd; ++i) ++ends;
-        for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kPlanar; ++i) ++planar;
-        for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kStart; ++i) ++starts;
-        nr -= planar + ends;
-        if (pos > v.min[k] && pos < v.max[k]) {
-          const double dl = double(pos) - v.min[k], dr = double(v.max[k]) - pos;
-          const double pl = (cap + ring * dl) * invArea, pr = (cap + ring * dr) * invArea;
-          auto cost = [&](size_t l, size_t r) {
-            const double c = kt + ki * (pl * double(l) + pr * double(r));
-            return l == 0 || r == 0 ? c * options_.emptyBonus : c;
-          };
-          const double left = cost(nl + planar, nr), right = cost(nl, nr + planar);
-          const double c = std::min(left, right);
-          if (c < best.cost) best = {c, k, pos, left <= right};
-        }
-        nl += starts + planar;
+    const double e1 = ext[(k + 1) % 3], e2 = ext[(k + 2) % 3];
+    const double cap = 2.0 * e1 * e2, ring = 2.0 * (e1 + e2);
+    const Events& ev = w.ev[size_t(k)];
+    size_t nl = 0, nr = w.count;
+    for (size_t i = 0; i < ev.size();) {
+      const float pos = ev[i].pos;
+      size_t ends = 0, planar = 0, starts = 0;
+      for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kEnd; ++i) ++ends;
+      for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kPlanar; ++i) ++planar;
+      for (; i < ev.size() && ev[i].pos == pos && ev[i].type == kStart; ++i) ++starts;
+      nr -= planar + ends;
+      if (pos > v.min[k] && pos < v.max[k]) {
+        const double dl = double(pos) - v.min[k], dr = double(v.max[k]) - pos;
+        const double pl = (cap + ring * dl) * invArea, pr = (cap + ring * dr) * invArea;
+        auto cost = [&](size_t l, size_t r) {
+          const double c = kt + ki * (pl * double(l) + pr * double(r));
+          return l == 0 || r == 0 ? c * options_.emptyBonus : c;
+        };
+        const double left = cost(nl + planar, nr), right = cost(nl, nr + planar);
+        const double c = std::min(left, right);
+        if (c < best.cost) best = {c, k, pos, left <= right};
       }
+      nl += starts + planar;
     }
     return best;
   }
@@ -325,7 +340,7 @@ class Builder {
       if (e.type != kEnd) ++straddling;
     // Each child's list: the parent's events of the triangles on its side alone, in order,
     // merged with the cut triangles' new ones, sorted; sized exactly, in one allocation.
-    for (size_t j = 0; j < 3; ++j) {
+    auto fill = [&](size_t j) {
       std::sort(newL[j].begin(), newL[j].end());
       std::sort(newR[j].begin(), newR[j].end());
       size_t nl = newL[j].size(), nr = newR[j].size();
@@ -349,6 +364,11 @@ class Builder {
       while (xl < al.size()) l.ev[j][ol++] = al[xl++];
       while (xr < ar.size()) r.ev[j][orr++] = ar[xr++];
       w.ev[j] = Events();  // the parent's are done with
+    };
+    if (pool_ && w.count >= kParallelCount) {
+      pool_->Run(3, [&](int j, int) { fill(size_t(j)); });
+    } else {
+      for (size_t j = 0; j < 3; ++j) fill(j);
     }
     l.count = onlyLeft + straddling;
     r.count = onlyRight + straddling;
@@ -359,6 +379,7 @@ class Builder {
   KdBuildOptions options_;
   size_t depthBound_;
   double minCell_;  // no voxel thinner than this is split across
+  ThreadPool* pool_;
 };
 
 }  // namespace
@@ -410,13 +431,13 @@ KdTree KdTree::Build(std::vector<triangle3> triangles, const KdBuildOptions& opt
 
   // The top levels, then their subtrees as tasks.
   std::vector<Builder> builders;
-  builders.emplace_back(tris, options, tree.depthBound_, minCell);
+  builders.emplace_back(tris, options, tree.depthBound_, minCell, &pool);
   std::vector<Work> tasks;
   std::vector<std::vector<uint8_t>> side(size_t(pool.Size()), std::vector<uint8_t>());
   side[0].resize(tris.size());
   builders[0].Run(std::move(root), side[0], size_t(kTaskDepth), &tasks);
   for (size_t i = 0; i < tasks.size(); ++i)
-    builders.emplace_back(tris, options, tree.depthBound_, minCell);
+    builders.emplace_back(tris, options, tree.depthBound_, minCell, nullptr);
   pool.Run(int(tasks.size()), [&](int task, int worker) {
     std::vector<uint8_t>& s = side[size_t(worker)];
     if (s.size() != tris.size()) s.resize(tris.size());
