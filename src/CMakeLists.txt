@@ -102,6 +102,7 @@ gimbal_module(shade SOURCES
 # io: reading and writing files.
 gimbal_module(io SOURCES
   io/pk3.cpp
+  io/q3_shader.cpp
   io/quake3.cpp
   io/image.cpp
   io/load_scene.cpp

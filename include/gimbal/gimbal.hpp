@@ -13,6 +13,7 @@
 #include "gimbal/io/image.hpp"
 #include "gimbal/io/load_scene.hpp"
 #include "gimbal/io/mesh_file.hpp"
+#include "gimbal/io/q3_shader.hpp"
 #include "gimbal/io/quake3.hpp"
 #include "gimbal/io/scene_file.hpp"
 #include "gimbal/math/math.hpp"
