@@ -64,7 +64,8 @@ void Renderer::Impl::ClipAndEmit(Chunk& chunk, int32_t material,
                                             Project(in[k].clip, halfW, halfH),
                                             Project(in[k + 1].clip, halfW, halfH)};
     const int64_t area = ScreenArea(sv[0], sv[1], sv[2]);
-    if (!sv[0].ok || !sv[1].ok || !sv[2].ok || CulledArea(area, options.cull)) {
+    const CullMode cull = materials[size_t(material)].twoSided ? CullMode::None : options.cull;
+    if (!sv[0].ok || !sv[1].ok || !sv[2].ok || CulledArea(area, cull)) {
       ++chunk.culled;
       continue;
     }

@@ -35,7 +35,36 @@ struct FrameMaterial {
   bool alphaTest = false;      // the diffuse texture's alpha decides coverage
   bool plain = false;          // no texture or lightmap in use: nothing to sample, only lit colours
   uint32_t emissiveBytes = 0;  // lightmapped: the emissive colour as bytes (alpha 0)
+  BlendMode blend = BlendMode::Opaque;  // not Opaque: drawn in the blend pass (BlendTile)
+  bool twoSided = false;                // never culled
 };
+
+// A blended surface's colour `s` over the pixel `d` (bytes R, G, B, A), by Material's BlendMode
+// formula per colour channel, in float, then rounded as Image::PackRgba8 does; the pixel keeps
+// its alpha.
+inline uint32_t BlendPixel(BlendMode mode, const color4& s, uint32_t d) {
+  float out[3];
+  const float src[3] = {s.r, s.g, s.b};
+  for (int k = 0; k < 3; ++k) {
+    const float dst = float((d >> (8 * k)) & 0xFFu) * (1.0f / 255.0f);
+    switch (mode) {
+      case BlendMode::Add:
+        out[k] = src[k] + dst;
+        break;
+      case BlendMode::Multiply:
+        out[k] = src[k] * dst;
+        break;
+      case BlendMode::Alpha:
+        out[k] = src[k] * s.a + dst * (1.0f - s.a);
+        break;
+      case BlendMode::Opaque:
+        out[k] = src[k];
+        break;
+    }
+  }
+  auto byte = [](float v) { return uint32_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); };
+  return byte(out[0]) | (byte(out[1]) << 8) | (byte(out[2]) << 16) | (d & 0xFF000000u);
+}
 
 // A triangle ready for the tiles: fixed-point screen vertices (8 sub-pixel bits) with edge
 // functions positive inside, and float planes over pixel centres for depth and the screen-space

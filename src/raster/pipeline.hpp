@@ -319,6 +319,13 @@ struct Renderer::Impl {
   static bool DrawsPlainInRaster(SimdLevel level) {
     return level >= SimdLevel::AVX2 && Model::kEightLanes;
   }
+  // Sorts `blended` and appends its chunks (Prepare).
+  void AddBlendedChunks();
+  // The blend pass of a tile: the blended chunks' triangles in order, each pixel depth-tested
+  // against the tile's depth (not written), shaded by the model's scalar Shade and blended into
+  // `out` (BlendPixel), after the tile's opaque colours are there.
+  template <class Model>
+  void BlendTile(int tile, int worker, const RenderOptions& options, Image& out);
   // Stage 3 over every tile.
   template <class Model>
   void TileStage(const RenderOptions& options, SimdLevel level, Image& out, ImageF* depth);
@@ -356,6 +363,15 @@ struct Renderer::Impl {
   std::vector<FrameMaterial> materials;
   std::vector<Chunk> chunks;
   size_t chunkCount = 0;
+  // Chunks [0, opaqueChunks) hold the opaque triangles, the rest the blended ones, far to near
+  // (FrameMaterial::blend; BlendTile draws them after the tile's opaque colours are done).
+  size_t opaqueChunks = 0;
+  struct BlendedTriangle {
+    uint32_t instance, triangle;
+    int32_t material;
+    float depth;  // view-space z of its centroid
+  };
+  std::vector<BlendedTriangle> blended;
   std::vector<WorkerScratch> scratch;
   // A tile's buffers as cleared, copied in with memcpy (which picks the widest stores the CPU
   // has; this file is built for the baseline ISA): the frame's background, and depth 1.

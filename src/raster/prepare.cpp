@@ -1,6 +1,8 @@
 // The frame: materials, instances and their vertex tasks, setup chunks, per-frame state.
 #include "pipeline.hpp"
 
+#include <cmath>
+
 namespace gimbal {
 
 namespace {
@@ -40,6 +42,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.alphaTest = m.alphaTest && f.texture != nullptr && options.textures;
     f.plain = !options.textures || (f.texture == nullptr && f.lightmap == nullptr);
     f.emissiveBytes = Image::PackRgba8(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
+    f.blend = m.blend;
+    f.twoSided = m.twoSided;
     materials[slots + i] = f;
     materials[slots + i].vertexDiffuse = true;
   }
@@ -47,6 +51,7 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   // Instances, their vertex ranges in the frame arrays, and the setup chunks.
   const matrix4 viewProjection = view.view * view.projection;
   instances.clear();
+  blended.clear();
   vertexTasks.clear();
   chunkCount = 0;
   uint32_t vertexCount = 0;
@@ -100,10 +105,25 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
       for (const MeshRange& r : mesh.ranges) {
         const uint32_t first = r.firstIndex / 3;
         if (first >= triangles) continue;
-        addChunks(first, std::min(r.indexCount / 3, triangles - first), r.material);
+        const uint32_t count = std::min(r.indexCount / 3, triangles - first);
+        const bool known = r.material >= 0 && size_t(r.material) < scene.materials.size();
+        const Material* m = known ? &scene.materials[size_t(r.material)] : nullptr;
+        if (m != nullptr && m->nodraw) continue;  // Material::nodraw: never drawn
+        if (m != nullptr && m->blend != BlendMode::Opaque) {
+          // Drawn after every opaque triangle (the blended chunks below); its material still
+          // counts for the instance's vertex lighting.
+          const int32_t slot = MaterialSlot(r.material, scene.materials.size(), vertexColors);
+          int32_t& sole = instances.back().soleMaterial;
+          sole = sole == kNoMaterial || sole == slot ? slot : kMixed;
+          for (uint32_t t = first; t < first + count; ++t) blended.push_back({id, t, slot, 0.0f});
+          continue;
+        }
+        addChunks(first, count, r.material);
       }
     }
   }
+  opaqueChunks = chunkCount;
+  AddBlendedChunks();
   varyings.resize(vertexCount);
   halfW = 0.5f * float(options.width);
   halfH = 0.5f * float(options.height);
@@ -145,6 +165,48 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
   clearColor.fill(Image::PackRgba8(options.background));
   clearDepth.fill(1.0f);
   guard = kGuardPixels / (0.5f * float(std::max(options.width, options.height))) - 1.0f;
+}
+
+// The blended triangles far to near (the painter's order among themselves: each is blended over
+// what lies behind it), by the view-space depth of their centroids, ties in submission order;
+// then as chunks after the opaque ones, a chunk per run of one instance, a segment per run of
+// consecutive triangles of one material.
+void Renderer::Impl::AddBlendedChunks() {
+  for (BlendedTriangle& b : blended) {
+    const InstanceWork& w = instances[b.instance];
+    const Mesh& mesh = *w.mesh;
+    const uint32_t* idx = mesh.indices.data() + size_t(b.triangle) * 3;
+    point3 sum;
+    for (int k = 0; k < 3; ++k)
+      if (idx[k] < mesh.positions.size()) sum += mesh.positions[idx[k]];
+    b.depth = (point4(sum * (1.0f / 3.0f), 1.0f) * w.toView).z;
+    if (!std::isfinite(b.depth)) b.depth = 0.0f;
+  }
+  std::stable_sort(
+      blended.begin(), blended.end(),
+      [](const BlendedTriangle& a, const BlendedTriangle& b) { return a.depth > b.depth; });
+  for (size_t i = 0; i < blended.size(); ++i) {
+    const BlendedTriangle& b = blended[i];
+    const bool fresh = chunkCount == opaqueChunks ||
+                       chunks[chunkCount - 1].instance != b.instance ||
+                       chunks[chunkCount - 1].count == kTriangleChunk;
+    if (fresh) {
+      if (chunkCount == chunks.size()) chunks.emplace_back();
+      Chunk& c = chunks[chunkCount++];
+      c.instance = b.instance;
+      c.count = 0;
+      c.segments.clear();
+    }
+    Chunk& c = chunks[chunkCount - 1];
+    Segment* last = c.segments.empty() ? nullptr : &c.segments.back();
+    if (last != nullptr && last->material == b.material &&
+        last->first + last->count == b.triangle) {
+      ++last->count;
+    } else {
+      c.segments.push_back({b.triangle, 1, b.material});
+    }
+    ++c.count;
+  }
 }
 
 }  // namespace gimbal

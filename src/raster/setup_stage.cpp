@@ -154,6 +154,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
     const int32_t material = segment.material;
     const FrameMaterial& fm = materials[size_t(material)];
     const bool readsVertices = Model::ReadsVertices(fm, options.textures);
+    const CullMode cull = fm.twoSided ? CullMode::None : options.cull;
     for (uint32_t t = segment.first; t < segment.first + segment.count; ++t, slot += 3) {
       if (slot[0] == kNoSlot || slot[1] == kNoSlot || slot[2] == kNoSlot) {
         ++chunk.culled;
@@ -163,7 +164,7 @@ void Renderer::Impl::SetupChunk(Chunk& chunk, const RenderOptions& options, int 
       // Where all three vertices project (w > 0, near the screen), the winding on screen is
       // the true one, whatever clipping the triangle still needs: culled here already.
       const int64_t area = ScreenArea(s0, s1, s2);
-      if (s0.ok && s1.ok && s2.ok && CulledArea(area, options.cull)) {
+      if (s0.ok && s1.ok && s2.ok && CulledArea(area, cull)) {
         ++chunk.culled;
         continue;
       }

@@ -38,7 +38,7 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
   bool deferred = false;  // a triangle left for the shade pass
   size_t large = 0;       // large triangles through RasterLargeAvx2 so far
   size_t drawn = 0;
-  for (size_t c = 0; c < chunkCount; ++c) {
+  for (size_t c = 0; c < opaqueChunks; ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
     for (size_t i = 0; i < bin.size(); ++i) {
@@ -48,7 +48,7 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
       // one's (a tile's bins hold about a dozen triangles each).
       if (i + kPrefetch < bin.size()) {
         PrefetchTriangle<Model>(chunk, bin[i + kPrefetch]);
-      } else if (c + 1 < chunkCount) {
+      } else if (c + 1 < opaqueChunks) {
         const std::span<const uint32_t> next = chunks[c + 1].Bin(tile);
         if (i + kPrefetch - bin.size() < next.size())
           PrefetchTriangle<Model>(chunks[c + 1], next[i + kPrefetch - bin.size()]);
@@ -127,6 +127,9 @@ bool Renderer::Impl::RasterTile(int tile, int worker, const RenderOptions& optio
     }
   }
   s.shaded += drawn;
+  // A tile of blended triangles only: the scalar shade pass reads the ids all the same.
+  if (!deferred && level == SimdLevel::Scalar && cover == nullptr)
+    std::memset(s.id.data(), 0xFF, sizeof(s.id));
   return deferred;
 }
 
@@ -184,7 +187,7 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   detail::Fragment4 q;
   size_t shaded = 0;
   size_t large = 0;  // as RasterTile counts them
-  for (size_t c = 0; c < (deferred ? chunkCount : 0); ++c) {
+  for (size_t c = 0; c < (deferred ? opaqueChunks : 0); ++c) {
     const Chunk& chunk = chunks[c];
     const std::span<const uint32_t> bin = chunk.Bin(tile);
     for (size_t b = 0; b < bin.size(); ++b) {
@@ -268,6 +271,51 @@ void Renderer::Impl::ShadeTileSimd(int tile, int worker, const RenderOptions& op
   s.shaded += shaded;
 }
 
+template <class Model>
+void Renderer::Impl::BlendTile(int tile, int worker, const RenderOptions& options, Image& out) {
+  WorkerScratch& s = scratch[size_t(worker)];
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width) - 1;
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height) - 1;
+  detail::Fragment f{};
+  size_t shaded = 0;
+  for (size_t c = opaqueChunks; c < chunkCount; ++c) {
+    const Chunk& chunk = chunks[c];
+    for (const uint32_t local : chunk.Bin(tile)) {
+      const TriSetup& t = chunk.tris[local];
+      const FrameMaterial& material = materials[size_t(t.material)];
+      const int x0 = std::max<int>(t.minX, tileX0), x1 = std::min<int>(t.maxX, tileX1);
+      const int y0 = std::max<int>(t.minY, tileY0), y1 = std::min<int>(t.maxY, tileY1);
+      f.Begin(t, material);
+      Model::Begin(f, chunk.RecordOf<Model>(local));
+      const bool alphaTest = material.alphaTest;
+      const int64_t sx0 = int64_t(x0) * kSubPixel + kSubPixel / 2;
+      const int64_t step0 = int64_t(t.a[0]) * kSubPixel, step1 = int64_t(t.a[1]) * kSubPixel,
+                    step2 = int64_t(t.a[2]) * kSubPixel;
+      for (int y = y0; y <= y1; ++y) {
+        const int64_t sy = int64_t(y) * kSubPixel + kSubPixel / 2;
+        int64_t e0 = t.a[0] * sx0 + t.b[0] * sy + t.c[0];
+        int64_t e1 = t.a[1] * sx0 + t.b[1] * sy + t.c[1];
+        int64_t e2 = t.a[2] * sx0 + t.b[2] * sy + t.c[2];
+        const float dy = (float(y) + 0.5f) - t.refY;
+        const float zRow = t.z0 + t.zB * dy;
+        const int row = (y - tileY0) * kTileSize - tileX0;
+        uint32_t* dst = out.pixels.data() + size_t(y) * size_t(options.width);
+        for (int x = x0; x <= x1; ++x, e0 += step0, e1 += step1, e2 += step2) {
+          if ((e0 | e1 | e2) < 0) continue;
+          const float z = std::clamp(zRow + t.zA * ((float(x) + 0.5f) - t.refX), 0.0f, 1.0f);
+          if (!(z <= s.depth[size_t(row + x)])) continue;  // behind an opaque surface
+          f.At(x, y);
+          if (alphaTest && !(f.Sample(*material.texture, 0).a >= 0.5f)) continue;
+          dst[x] = detail::BlendPixel(material.blend, Model::Shade(f, env), dst[x]);
+          ++shaded;
+        }
+      }
+    }
+  }
+  s.shaded += shaded;
+}
+
 bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image& out,
                                    ImageF* depth) {
   for (size_t c = 0; c < chunkCount; ++c)
@@ -296,6 +344,7 @@ void Renderer::Impl::TileStage(const RenderOptions& options, SimdLevel level, Im
     } else {
       ShadeTileSimd<Model>(tile, worker, options, level, deferred, out, depth);
     }
+    if (chunkCount > opaqueChunks) BlendTile<Model>(tile, worker, options, out);
   });
 }
 

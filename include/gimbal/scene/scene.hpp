@@ -38,6 +38,11 @@ struct Texture {
   void BuildMips();
 };
 
+// How a surface's colour s combines with the colour d already behind it (Quake III's blendFunc),
+// per channel: Opaque s; Add s + d (GL_ONE, GL_ONE); Multiply s * d (GL_DST_COLOR, GL_ZERO);
+// Alpha s * a + d * (1 - a) with a the surface's alpha (GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA).
+enum class BlendMode { Opaque, Add, Multiply, Alpha };
+
 // The Direct3D 9 material (D3DMATERIAL9) plus the textures and ray-tracer flags.
 struct Material {
   std::string name;
@@ -55,6 +60,16 @@ struct Material {
   float reflectivity = 0.0f;
   bool transparent = false;  // ray tracer: refraction with `ior`
   float ior = 1.5f;
+  // Blended surfaces are drawn after the opaque ones, far to near, depth-tested against them
+  // without writing depth (the rasterizer).
+  BlendMode blend = BlendMode::Opaque;
+  bool twoSided = false;  // seen from both sides: never back-face culled
+  // Never drawn (Quake III's clip, caulk, trigger and hint surfaces, fog volumes): the geometry
+  // stays in the mesh (collision, counts) but renderers skip it.
+  bool nodraw = false;
+  // Shows the sky (Quake III's surfaceparm sky): drawn unlit with its texture, never lit as a
+  // wall; a renderer may draw an environment there instead.
+  bool sky = false;
 };
 
 // Triangles sharing one material: indices [firstIndex, firstIndex + indexCount).
