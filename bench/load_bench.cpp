@@ -68,9 +68,10 @@ bool Validate() {
   }
   gimbal::Quake3Stats stats;
   const gimbal::Scene s = gimbal::LoadQuake3(kLevel, {}, &stats);
-  // Counts verified independently (tests/io/quake3_test.cpp).
+  // Counts verified independently (tests/io/quake3_test.cpp; the 55 names resolved through
+  // images and shader scripts: tests/io/quake3_shader_level_test.cpp and its oracle).
   const bool gimbalOk = stats.polygonFaces == 4664 && stats.patchFaces == 212 &&
-                        stats.texturesResolved == 47 && s.meshes.size() == 1;
+                        stats.texturesResolved == 55 && s.meshes.size() == 1;
   Assimp::Importer importer;
   const aiScene* a = importer.ReadFile(kSinglePk3, aiProcess_Triangulate);
   std::printf(

@@ -39,7 +39,7 @@ add_test(NAME layering.includes COMMAND Python3::Interpreter ${PROJECT_SOURCE_DI
 
 # The scripts that counted the real data's expected values independently (tests/oracles/):
 # they must still give the numbers the tests assert. Exit 77: the data is not fetched.
-foreach(oracle quake3_counts mesh_counts)
+foreach(oracle quake3_counts quake3_shaders mesh_counts)
   add_test(NAME oracles.${oracle}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/oracles/${oracle}.py
                    ${PROJECT_SOURCE_DIR}/data-cache/root --check)

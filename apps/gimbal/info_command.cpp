@@ -55,6 +55,16 @@ nlohmann::json Describe(const Scene& s, const SceneLoadReport& r, const std::str
                      {"billboard", q.billboardFaces},
                      {"other", q.otherFaces}}},
                    {"patch_triangles", q.patchTriangles},
+                   {"surfaces",
+                    {{"opaque", q.opaqueFaces},
+                     {"blended", q.blendedFaces},
+                     {"sky", q.skyFaces},
+                     {"nodraw", q.nodrawFaces}}},
+                   {"shader_scripts", q.shaderScripts},
+                   {"shaders_parsed", q.shadersParsed},
+                   {"textures_by_shader", q.texturesByShader},
+                   {"shader_images_missing", q.shaderImagesMissing},
+                   {"shader_warnings", q.shaderWarnings},
                    {"entities_by_class", q.entitiesByClass}};
   }
   return j;
@@ -78,6 +88,17 @@ void PrintText(const nlohmann::json& j) {
                 f["polygon"].get<size_t>(), f["mesh"].get<size_t>(), f["patch"].get<size_t>(),
                 f["billboard"].get<size_t>(), f["other"].get<size_t>());
     std::printf("patch triangles    %zu\n", q["patch_triangles"].get<size_t>());
+    const auto& k = q["surfaces"];
+    std::printf("surfaces           %zu opaque, %zu blended, %zu sky, %zu nodraw\n",
+                k["opaque"].get<size_t>(), k["blended"].get<size_t>(), k["sky"].get<size_t>(),
+                k["nodraw"].get<size_t>());
+    std::printf(
+        "shaders            %zu parsed from %zu scripts; %zu of the textures are shaders, "
+        "%zu of those lack their image\n",
+        q["shaders_parsed"].get<size_t>(), q["shader_scripts"].get<size_t>(),
+        q["textures_by_shader"].get<size_t>(), q["shader_images_missing"].get<size_t>());
+    std::printf("shader warnings    %zu\n", q["shader_warnings"].size());
+    for (const auto& w : q["shader_warnings"]) std::printf("  %s\n", w.get<std::string>().c_str());
     std::printf("entities by class\n");
     for (const auto& [name, count] : q["entities_by_class"].items())
       std::printf("  %-32s %zu\n", name.c_str(), count.get<size_t>());

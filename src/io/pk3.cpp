@@ -121,4 +121,13 @@ std::optional<std::vector<uint8_t>> Pk3::Read(const std::string& entry) const {
   return bytes;
 }
 
+std::vector<std::string> Pk3::Entries() const {
+  std::vector<std::string> names;
+  const zip_int64_t n = zip_get_num_entries(zip_, 0);
+  for (zip_int64_t i = 0; i < n; ++i)
+    if (const char* name = zip_get_name(zip_, static_cast<zip_uint64_t>(i), 0))
+      names.push_back(name);
+  return names;
+}
+
 }  // namespace gimbal::detail

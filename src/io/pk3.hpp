@@ -39,6 +39,8 @@ class Pk3 {
   // Throws LoadError, for file "ARCHIVE:ENTRY", when the entry's sizes are refused (see above)
   // or its data cannot be read in full and intact.
   std::optional<std::vector<uint8_t>> Read(const std::string& entry) const;
+  // The names of its entries, in the archive's order.
+  std::vector<std::string> Entries() const;
 
  private:
   std::string path_;

@@ -11,10 +11,12 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 #include "gimbal/core/error.hpp"
 #include "gimbal/io/image.hpp"
+#include "gimbal/io/q3_shader.hpp"
 #include "pk3.hpp"
 
 namespace gimbal {
@@ -108,6 +110,32 @@ struct LumpRange {
   size_t offset = 0, length = 0, count = 0;
 };
 
+// How one BSP texture name is drawn, from its shader (or, without one, from the compiler's
+// surface flags and an image of that name: the game's implicit shader, lightmap * image).
+//  - nodraw: surfaceparm nodraw, a fog volume (surfaceparm fog), a shader with no stage that is
+//    not sky, or without a shader the nodraw flag or common/{caulk, clip, trigger, hint, ...};
+//  - sky: surfaceparm sky (or the sky flag): its first stage with an image, unlit; else the
+//    farbox's top image (skyParms), else a dark blue;
+//  - otherwise the first stage with an image (map, clampMap, animMap's first frame; not
+//    $lightmap) is the texture, $whiteimage a white one; the first stage's blendFunc is the
+//    surface's blend (a $lightmap stage first, or no blendFunc: opaque; later stages combine
+//    with it, as lightmap * texture does); the texture stage's alphaFunc makes a cut-out (drawn
+//    where alpha >= 1/2, for GT0 and LT128 too), its alphaGen const replaces the texels' alpha,
+//    its rgbGen const tints it, its tcMod scales scale the texture coordinates (scrolls are at
+//    time 0); cull none/twosided/disable make it two-sided. With a $lightmap stage the face's
+//    lightmap lights it; without one it is unlit: tint (rgbGen const) or identityLight
+//    (identity, vertex and the rest).
+struct Surface {
+  bool byShader = false, found = false;  // a shader defines it; it is resolved at all
+  bool nodraw = false, sky = false, twoSided = false, lightmapped = true, cutOut = false;
+  BlendMode blend = BlendMode::Opaque;
+  std::string image;  // the image to load, without extension; "" for none
+  bool clamp = false, white = false;
+  std::optional<float> alpha;  // alphaGen const
+  color3 tint{1.0f, 1.0f, 1.0f};
+  float scaleU = 1.0f, scaleV = 1.0f;
+};
+
 class Loader {
  public:
   Loader(const std::string& name, std::span<const uint8_t> bytes, const Quake3Options& options,
@@ -125,6 +153,7 @@ class Loader {
     ReadFaces();
     ReadEntities();
     ReadCollision();
+    LoadShaders();
     BuildGeometry();
     BuildMaterials();
     return std::move(scene_);
@@ -167,6 +196,7 @@ class Loader {
       const size_t len = strnlen(name, 64);
       if (len == 64) r_.Fail("texture name is not terminated", at);
       textureNames_.emplace_back(name, len);
+      textureFlags_.push_back(static_cast<uint32_t>(r_.I32(at + 64)));
       textureContents_.push_back(static_cast<uint32_t>(r_.I32(at + 68)));
     }
   }
@@ -468,10 +498,11 @@ class Loader {
     return v;
   }
 
-  void Emit(Mesh& m, const Vertex& v) {
+  // `sf`: the face's surface, whose static tcMod scale the texture coordinates take.
+  void Emit(Mesh& m, const Vertex& v, const Surface& sf) {
     m.positions.push_back(Convert(v.pos));
     m.normals.push_back(Convert(v.normal).Normalize());
-    m.uv0.push_back(v.st);
+    m.uv0.push_back({v.st.u * sf.scaleU, v.st.v * sf.scaleV});
     m.uv1.push_back(v.lm);
     m.colors.push_back(v.color);
   }
@@ -507,12 +538,20 @@ class Loader {
         ++stats_.billboardFaces;
       else
         ++stats_.otherFaces;
+      if (f.type >= 1 && f.type <= 3) {
+        const Surface& sf = SurfaceOf(f.texture);
+        ++(sf.nodraw                       ? stats_.nodrawFaces
+           : sf.sky                        ? stats_.skyFaces
+           : sf.blend != BlendMode::Opaque ? stats_.blendedFaces
+                                           : stats_.opaqueFaces);
+      }
       if (f.type != 1 && f.type != 3) continue;
       Spend(static_cast<size_t>(f.numVertices) + static_cast<size_t>(f.numMeshVerts),
             faceLump + 104 * fi);
+      const Surface& sf = SurfaceOf(f.texture);
       const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
       for (int k = 0; k < f.numVertices; ++k)
-        Emit(mesh, vertices_[static_cast<size_t>(f.firstVertex + k)]);
+        Emit(mesh, vertices_[static_cast<size_t>(f.firstVertex + k)], sf);
       std::vector<uint32_t>& out = bucket(f);
       for (int k = 0; k < f.numMeshVerts; ++k)
         out.push_back(base +
@@ -523,6 +562,7 @@ class Loader {
       const Face& f = faces_[fi];
       if (f.type != 2) continue;
       const int piecesU = (f.patchW - 1) / 2, piecesV = (f.patchH - 1) / 2;
+      const Surface& sf = SurfaceOf(f.texture);
       std::vector<uint32_t>& out = bucket(f);
       for (int pv = 0; pv < piecesV; ++pv) {
         for (int pu = 0; pu < piecesU; ++pu) {
@@ -542,7 +582,7 @@ class Loader {
                   Mix3(control(i, 0), control(i, 1), control(i, 2), tv);
             for (size_t i = 0; i < side; ++i) {
               const float tu = static_cast<float>(i) / static_cast<float>(level);
-              Emit(mesh, Mix3(column[0], column[1], column[2], tu));
+              Emit(mesh, Mix3(column[0], column[1], column[2], tu), sf);
             }
           }
           const bool solid =
@@ -646,6 +686,234 @@ class Loader {
     return checker_;
   }
 
+  // ---- shaders ----
+
+  // Every scripts/*.shader of the archives, in the order the header states; the first
+  // definition of a name wins.
+  void LoadShaders() {
+    if (!options_.loadTextures || !options_.loadShaders) return;
+    auto parse = [&](const std::string& file, const std::vector<uint8_t>& bytes) {
+      ++stats_.shaderScripts;
+      Q3ScriptResult r = ParseQ3Shaders(
+          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), file);
+      for (Q3Shader& sh : r.shaders) {
+        std::string name = sh.name;
+        shaders_.try_emplace(std::move(name), std::move(sh));
+      }
+      for (std::string& w : r.warnings) stats_.shaderWarnings.push_back(std::move(w));
+    };
+    auto lower = [](std::string t) {
+      std::transform(t.begin(), t.end(), t.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      return t;
+    };
+    // Script names under scripts/, those of `listed` first in its order, then the rest sorted.
+    auto ordered = [&](std::vector<std::string> found, const std::optional<std::string>& listed) {
+      std::sort(found.begin(), found.end());
+      std::vector<std::string> out;
+      if (listed) {
+        Q3Tokenizer list(*listed);
+        while (auto t = list.Next()) {
+          const std::string want = "scripts/" + lower(std::string(t->text)) + ".shader";
+          const auto it = std::find_if(found.begin(), found.end(),
+                                       [&](const std::string& f) { return lower(f) == want; });
+          if (it != found.end()) {
+            out.push_back(*it);
+            found.erase(it);
+          }
+        }
+      }
+      out.insert(out.end(), found.begin(), found.end());
+      return out;
+    };
+    auto isScript = [&](const std::string& entry) {
+      const std::string l = lower(entry);
+      return l.size() > 15 && l.rfind("scripts/", 0) == 0 && l.find('/', 8) == std::string::npos &&
+             l.compare(l.size() - 7, 7, ".shader") == 0;
+    };
+    for (const auto& archive : archives) {
+      std::vector<std::string> found;
+      for (const std::string& e : archive->Entries())
+        if (isScript(e)) found.push_back(e);
+      if (found.empty()) continue;
+      std::optional<std::string> listed;
+      try {
+        if (auto b = archive->Read("scripts/shaderlist.txt"))
+          listed = std::string(b->begin(), b->end());
+      } catch (const LoadError&) {
+      }
+      for (const std::string& e : ordered(std::move(found), listed)) {
+        try {
+          if (auto bytes = archive->Read(e)) parse(archive->Path() + ":" + e, *bytes);
+        } catch (const LoadError& error) {
+          // A damaged script is a warning, never a failure of the level.
+          stats_.shaderWarnings.push_back(error.what());
+        }
+      }
+    }
+    if (looseRoot) {
+      std::error_code ec;
+      std::vector<std::string> found;
+      for (const auto& e : std::filesystem::directory_iterator(*looseRoot / "scripts", ec)) {
+        const std::string rel = "scripts/" + e.path().filename().string();
+        if (isScript(rel)) found.push_back(rel);
+      }
+      std::optional<std::string> listed;
+      if (auto b = ReadLoose("scripts/shaderlist.txt")) listed = std::string(b->begin(), b->end());
+      for (const std::string& rel : ordered(std::move(found), listed))
+        if (auto bytes = ReadLoose(rel)) parse((*looseRoot / rel).string(), *bytes);
+    }
+    stats_.shadersParsed = shaders_.size();
+  }
+
+  std::optional<std::vector<uint8_t>> ReadLoose(const std::string& rel) const {
+    std::error_code ec;
+    const auto path = *looseRoot / rel;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec || size > detail::kMaxArchiveEntryBytes) return std::nullopt;
+    std::ifstream in(path, std::ios::binary);
+    std::vector<uint8_t> bytes(static_cast<size_t>(size));
+    if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
+      return std::nullopt;
+    return bytes;
+  }
+
+  static constexpr uint32_t kSurfSky = 0x4, kSurfNoDraw = 0x80;
+
+  static std::string StripExtension(const std::string& path) {
+    const size_t dot = path.rfind('.'), slash = path.rfind('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path;
+    return path.substr(0, dot);
+  }
+
+  static BlendMode BlendOf(const Q3Stage& st) {
+    using F = Q3BlendFactor;
+    if (!st.blended || (st.src == F::One && st.dst == F::Zero)) return BlendMode::Opaque;
+    if (st.dst == F::One) return BlendMode::Add;  // ONE ONE, SRC_ALPHA ONE, DST_COLOR ONE ...
+    if ((st.src == F::DstColor && st.dst == F::Zero) ||
+        (st.src == F::Zero && st.dst == F::SrcColor))
+      return BlendMode::Multiply;
+    if (st.src == F::Zero && st.dst == F::OneMinusSrcColor) return BlendMode::Multiply;
+    return BlendMode::Alpha;  // SRC_ALPHA ONE_MINUS_SRC_ALPHA, ONE ONE_MINUS_SRC_ALPHA, ...
+  }
+
+  const Surface& SurfaceOf(int texture) {
+    const auto it = surfaces_.find(texture);
+    if (it != surfaces_.end()) return it->second;
+    Surface sf;
+    std::string name = textureNames_[static_cast<size_t>(texture)];
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const uint32_t flags = textureFlags_[static_cast<size_t>(texture)];
+    const auto sh = shaders_.find(name);
+    if (sh == shaders_.end()) {
+      static const char* kInvisible[] = {"caulk",    "clip",       "trigger",        "hint",
+                                         "skip",     "nodraw",     "nodrawnonsolid", "botclip",
+                                         "weapclip", "areaportal", "clusterportal",  "donotenter",
+                                         "fullclip", "origin"};
+      const bool invisible =
+          std::any_of(std::begin(kInvisible), std::end(kInvisible),
+                      [&](const char* k) { return name == std::string("textures/common/") + k; });
+      sf.nodraw = invisible || (flags & kSurfNoDraw) != 0;
+      sf.sky = !sf.nodraw && (flags & kSurfSky) != 0;
+      sf.image = name;
+      if (sf.sky) sf.lightmapped = false;
+      return surfaces_.emplace(texture, std::move(sf)).first->second;
+    }
+    const Q3Shader& q = sh->second;
+    sf.byShader = sf.found = true;
+    sf.twoSided = q.twoSided;
+    sf.sky = q.sky;
+    sf.nodraw = q.nodraw || q.fog || (q.stages.empty() && !q.sky);
+    const Q3Stage* tex = nullptr;
+    bool lightmapStage = false;
+    for (const Q3Stage& st : q.stages) {
+      if (st.IsLightmap()) {
+        lightmapStage = true;
+      } else if (tex == nullptr && !st.map.empty()) {
+        tex = &st;
+      }
+    }
+    sf.lightmapped = lightmapStage && !q.sky;
+    if (tex != nullptr) {
+      sf.white = Q3Equal(tex->map, "$whiteimage");
+      sf.image = sf.white ? std::string() : StripExtension(tex->map);
+      sf.clamp = tex->clamp;
+      sf.alpha = tex->alphaConst;
+      sf.cutOut = tex->alphaFunc != Q3AlphaFunc::None;
+      sf.scaleU = tex->scaleU;
+      sf.scaleV = tex->scaleV;
+      if (tex->rgbConst)
+        sf.tint = *tex->rgbConst;
+      else if (!sf.lightmapped)
+        sf.tint = color3(1, 1, 1) * options_.identityLight;
+    }
+    if (q.sky) {
+      sf.blend = BlendMode::Opaque;
+      if (tex == nullptr || (sf.white && !tex->rgbConst)) {
+        sf.white = false;
+        sf.image = q.skyFarBox.empty() ? std::string() : q.skyFarBox + "_up";
+        sf.tint = color3(1, 1, 1) * options_.identityLight;
+      }
+    } else if (!q.stages.empty()) {
+      sf.blend = BlendOf(q.stages.front());
+    }
+    return surfaces_.emplace(texture, std::move(sf)).first->second;
+  }
+
+  // ---- materials ----
+
+  // A texture made once per (image, clamp, alpha) and kept: its Scene index, or -1 when the
+  // image does not decode.
+  int ImageTexture(const Surface& sf) {
+    std::string key = sf.white ? "$whiteimage" : sf.image;
+    if (sf.clamp) key += "|clamp";
+    if (sf.alpha) key += "|alpha" + std::to_string(int(*sf.alpha * 255.0f + 0.5f));
+    const auto it = images_.find(key);
+    if (it != images_.end()) return it->second;
+    std::optional<Texture> t;
+    if (sf.white) {
+      t = Solid(0xFFFFFFFFu, "$whiteimage");
+    } else if (!sf.image.empty() && options_.loadTextures) {
+      t = FindTexture(sf.image);
+    }
+    int index = -1;
+    if (t) {
+      if (sf.clamp) t->wrapU = t->wrapV = WrapMode::Clamp;
+      if (sf.alpha) {
+        const uint32_t a = uint32_t(std::clamp(*sf.alpha, 0.0f, 1.0f) * 255.0f + 0.5f) << 24;
+        for (uint32_t& texel : t->levels[0].texels) texel = (texel & 0x00FFFFFFu) | a;
+        t->BuildMips();
+      }
+      index = static_cast<int>(scene_.textures.size());
+      scene_.textures.push_back(std::move(*t));
+    }
+    images_.emplace(std::move(key), index);
+    return index;
+  }
+
+  static Texture Solid(uint32_t texel, std::string name) {
+    Texture t;
+    t.name = std::move(name);
+    t.wrapU = t.wrapV = WrapMode::Clamp;
+    t.levels.push_back({1, 1, {texel}});
+    return t;
+  }
+
+  // A 1x1 "lightmap" of one colour, for unlit surfaces: texture * tint.
+  int TintTexture(const color3& c) {
+    uint32_t texel = 0xFF000000u;
+    const float ch[3] = {c.r, c.g, c.b};
+    for (int k = 0; k < 3; ++k)
+      texel |= uint32_t(std::clamp(ch[k], 0.0f, 1.0f) * 255.0f + 0.5f) << (8 * k);
+    const auto it = tints_.find(texel);
+    if (it != tints_.end()) return it->second;
+    const int index = static_cast<int>(scene_.textures.size());
+    scene_.textures.push_back(Solid(texel, "tint"));
+    tints_.emplace(texel, index);
+    return index;
+  }
+
   void BuildMaterials() {
     // Lightmaps first: lightmap i is texture i.
     const LumpRange& lm = lumps_[kLightmaps];
@@ -674,41 +942,50 @@ class Loader {
       t.BuildMips();
       scene_.textures.push_back(std::move(t));
     }
-    // BSP texture index -> Scene texture index, and whether it holds texels with alpha < 128.
-    struct Resolved {
-      int index;
-      bool cutOut;
-    };
-    std::map<int, Resolved> textureOf;
+    // BSP texture index -> Scene texture index (the checker when unresolved).
+    std::map<int, int> textureOf;
     for (const auto& [tex, lmIndex] : materialKeys_) {
+      const Surface& sf = SurfaceOf(tex);
       auto it = textureOf.find(tex);
       if (it == textureOf.end()) {
-        const std::string& name = textureNames_[static_cast<size_t>(tex)];
-        std::optional<Texture> t;
-        if (options_.loadTextures) t = FindTexture(name);
-        Resolved r{-1, false};
-        if (t) {
+        int index = -1;
+        if (!sf.nodraw) index = ImageTexture(sf);
+        const bool imageFound = index >= 0;
+        if (sf.byShader) {
+          ++stats_.texturesByShader;
+          if (!imageFound && !sf.nodraw && !(sf.sky && sf.image.empty()))
+            ++stats_.shaderImagesMissing;
+        }
+        if (sf.byShader || imageFound) {
           ++stats_.texturesResolved;
-          const auto& texels = t->levels[0].texels;
-          r.cutOut = std::any_of(texels.begin(), texels.end(),
-                                 [](uint32_t texel) { return (texel >> 24) < 128; });
-          r.index = static_cast<int>(scene_.textures.size());
-          scene_.textures.push_back(std::move(*t));
         } else {
           ++stats_.texturesMissing;
-          r.index = Checker();
         }
-        it = textureOf.emplace(tex, r).first;
+        if (index < 0 && !sf.nodraw) {
+          // A sky with nothing to show is a dark blue, never the checker or a white slab.
+          index = sf.sky ? TintTexture(color3(0.16f, 0.2f, 0.3f)) : Checker();
+        }
+        it = textureOf.emplace(tex, index).first;
       }
       Material m;
       m.name = textureNames_[static_cast<size_t>(tex)];
       if (lmIndex >= 0) m.name += " lm" + std::to_string(lmIndex);
       m.diffuse = m.ambient = color4::White;  // the texture and lightmap carry the colour
-      m.diffuseTexture = it->second.index;
-      m.lightmap = lmIndex;
-      // Textures with transparent texels are drawn as cut-outs (grates, banners, foliage): the
-      // game's shaders mostly alpha-test them; gimbal does not read the shader scripts.
-      m.alphaTest = it->second.cutOut;
+      m.diffuseTexture = it->second;
+      m.nodraw = sf.nodraw;
+      m.sky = sf.sky;
+      m.twoSided = sf.twoSided;
+      m.blend = sf.blend;
+      m.alphaTest = sf.cutOut;
+      if (sf.nodraw) {
+        m.diffuseTexture = -1;
+      } else if (sf.lightmapped && lmIndex >= 0) {
+        m.lightmap = lmIndex;
+      } else if (sf.byShader || sf.sky) {
+        m.lightmap = TintTexture(sf.tint);
+      } else {
+        m.lightmap = -1;  // the game's vertex-lit surfaces: lit by the scene's lights
+      }
       scene_.materials.push_back(std::move(m));
     }
   }
@@ -719,6 +996,7 @@ class Loader {
   std::array<LumpRange, 17> lumps_{};
   std::vector<std::string> textureNames_;
   std::vector<uint32_t> textureContents_;
+  std::vector<uint32_t> textureFlags_;  // the compiler's surface flags (kSurf*)
   std::vector<Vertex> vertices_;
   std::vector<int32_t> meshVerts_;
   std::vector<Face> faces_;
@@ -727,6 +1005,10 @@ class Loader {
   std::map<std::pair<int, int>, int> materialOf_;
   std::vector<std::pair<int, int>> materialKeys_;
   int checker_ = -1;
+  std::unordered_map<std::string, Q3Shader> shaders_;
+  std::map<int, Surface> surfaces_;  // by BSP texture index
+  std::unordered_map<std::string, int> images_;
+  std::map<uint32_t, int> tints_;
 };
 
 std::vector<uint8_t> ReadFile(const std::string& path) {

@@ -39,7 +39,8 @@ bool HaveData() { return std::filesystem::exists(kMaps); }
 //   oa_dm1:     902 faces = 882 polygon + 10 mesh + 0 patch + 10 billboard; 8,284 vertices and
 //               7,532 triangles from polygon/mesh faces; 74 entities (7 info_player_deathmatch,
 //               1 info_player_start, 0 light); 31 textures used, 27 found in pak1-maps,
-//               pak0 or pak4-textures (.tga or .jpg), 4 missing; 101 (texture, lightmap)
+//               pak0 or pak4-textures (.tga or .jpg), 4 missing (images only: shaders off, see
+//               quake3_shader_level_test.cpp for them); 101 (texture, lightmap)
 //               pairs; 14 lightmaps.
 //   ctf_inyard: 5,348 faces = 4,664 polygon + 0 mesh + 212 patch (388 3x3 pieces) + 472
 //               billboard; 28,192 polygon vertices, 16,932 polygon triangles; 309 entities
@@ -49,7 +50,9 @@ bool HaveData() { return std::filesystem::exists(kMaps); }
 TEST(Quake3, Oa_dm1CountsMatchIndependentReader) {
   REQUIRE_DATA();
   Quake3Stats st;
-  const Scene s = LoadQuake3(kMaps + ":maps/oa_dm1.bsp", {}, &st);
+  Quake3Options o;
+  o.loadShaders = false;
+  const Scene s = LoadQuake3(kMaps + ":maps/oa_dm1.bsp", o, &st);
   EXPECT_EQ(st.polygonFaces, 882u);
   EXPECT_EQ(st.meshFaces, 10u);
   EXPECT_EQ(st.patchFaces, 0u);
@@ -76,6 +79,7 @@ TEST(Quake3, Oa_dm1CountsMatchIndependentReader) {
     EXPECT_NEAR(c.target.y, c.eye.y, 1e-3f);  // yaw only: the view stays level
   }
   for (const Material& m : s.materials) {
+    if (m.nodraw) continue;  // by the compiler's nodraw flag: no texture
     ASSERT_GE(m.diffuseTexture, 0);
     ASSERT_LT(m.diffuseTexture, static_cast<int>(s.textures.size()));
     EXPECT_FALSE(s.textures[m.diffuseTexture].levels.empty());
@@ -88,6 +92,7 @@ TEST(Quake3, CtfInyardCountsAndPatchTessellation) {
   for (int level : {1, 6}) {
     Quake3Options o;
     o.patchLevel = level;
+    o.loadShaders = false;  // image files only (the shaders' counts: quake3_shader_level_test)
     Quake3Stats st;
     const Scene s = LoadQuake3(kMaps + ":maps/ctf_inyard.bsp", o, &st);
     EXPECT_EQ(st.polygonFaces, 4664u);

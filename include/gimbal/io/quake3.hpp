@@ -21,29 +21,52 @@
 #include <map>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "gimbal/scene/scene.hpp"
 
 namespace gimbal {
 
+// Brightness as the game shows it. The game (r_mapOverBrightBits 2, r_overBrightBits 1) draws
+// lightmaps at 2^(2 - 1) = 2 times their stored bytes with a hue-preserving clamp (`overbright`),
+// and unlit surfaces (rgbGen identity, no lightmap stage) at 1 / 2^1 of their texture
+// (`identityLight`); then its gamma ramp doubles the whole frame again on the way to the screen:
+// out = min(255, 2^overBrightBits * 255 * (c / 255)^(1 / r_gamma)). gimbal's renderer draws the
+// first part; the second is shade/image.hpp's ApplyGammaRamp (gimbal render does it for levels).
 struct Quake3Options {
-  int patchLevel = 6;        // subdivisions per 3x3 patch piece edge, 1..64
-  float overbright = 2.0f;   // lightmap multiplier (then a hue-preserving clamp)
-  bool loadTextures = true;  // false: every material gets the shared checker texture
+  int patchLevel = 6;          // subdivisions per 3x3 patch piece edge, 1..64
+  float overbright = 2.0f;     // lightmap multiplier (then a hue-preserving clamp)
+  float identityLight = 0.5f;  // unlit (fullbright) surfaces' factor, 1 / 2^overBrightBits
+  bool loadTextures = true;    // false: every material gets the shared checker texture
+  bool loadShaders = true;     // read scripts/*.shader of the archives (with loadTextures)
 };
 
 struct Quake3Stats {
   size_t polygonFaces = 0, meshFaces = 0, patchFaces = 0, billboardFaces = 0, otherFaces = 0;
   size_t patchTriangles = 0;
-  // Distinct textures used by polygon, mesh and patch faces, found or not (with
+  // Distinct texture names used by polygon, mesh and patch faces: resolved when a shader script
+  // defines the name or an image file of that name decodes, missing when neither (with
   // loadTextures = false every one counts as missing).
   size_t texturesResolved = 0, texturesMissing = 0;
+  // Of the resolved names, those a shader defines; and the shaders whose drawn stage names an
+  // image that does not decode (they show the checker).
+  size_t texturesByShader = 0, shaderImagesMissing = 0;
+  // Shader scripts read, the shaders they define (a name defined twice counts once: the first
+  // definition wins), and the scripts' warnings ("file:line: what").
+  size_t shaderScripts = 0, shadersParsed = 0;
+  std::vector<std::string> shaderWarnings;
+  // Polygon, mesh and patch faces by how they are drawn (Material): opaque, blended, sky, nodraw.
+  size_t opaqueFaces = 0, blendedFaces = 0, skyFaces = 0, nodrawFaces = 0;
   std::map<std::string, size_t> entitiesByClass;
 };
 
-// `spec` is "path/level.bsp" or "path/pak.pk3:maps/level.bsp". Textures are looked up (name.tga,
-// then name.jpg) in the map's archive, then in the other .pk3 files of its folder (sorted by
-// name); for a loose .bsp, in the folder above maps/ and its .pk3 files. A texture that does not
+// `spec` is "path/level.bsp" or "path/pak.pk3:maps/level.bsp". Archives are searched in this
+// order: the map's archive, then the other .pk3 files of its folder (sorted by name); for a
+// loose .bsp, the .pk3 files of the folder above maps/, then that folder itself. Shader scripts
+// are every scripts/*.shader of each archive, those named by its scripts/shaderlist.txt first in
+// that order, the rest by name; the first definition of a name wins. A surface's texture name
+// is looked up as a shader, then as an image (name.tga, then name.jpg); see quake3.cpp for how
+// a shader becomes a Material. A texture that does not
 // decode, sits in a damaged archive entry, is over 8192 texels on a side, or would take the
 // level's decoded textures (with mips) past 1 GiB counts as missing. Throws LoadError for
 // any problem with the input.
