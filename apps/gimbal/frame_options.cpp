@@ -121,9 +121,19 @@ void AddFrameOptions(CLI::App& app, FrameOptions& o, const std::string& sizeHelp
   app.add_option("--patch-level", o.patchLevel, "Quake III patch tessellation (1..64)")
       ->capture_default_str()
       ->check(IntegerIn(1, 64));
-  app.add_option("--overbright", o.overbright, "Quake III lightmap factor")
+  app.add_option("--overbright", o.overbright,
+                 "Quake III lightmap factor, the game's 2^(r_mapOverBrightBits - "
+                 "r_overBrightBits)")
       ->capture_default_str()
       ->check(NonNegative());
+  app.add_option("--overbright-bits", o.overbrightBits,
+                 "Quake III r_overBrightBits: unlit surfaces drawn at 1/2^B, then the frame "
+                 "multiplied by 2^B (clamped), with --gamma: min(255, 2^B 255 (c/255)^(1/G))")
+      ->capture_default_str()
+      ->check(IntegerIn(0, 8));
+  app.add_option("--gamma", o.gamma, "Quake III r_gamma, applied to levels with the ramp above")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_flag("--no-textures", o.noTextures, "Draw without textures and lightmaps");
   app.add_flag("--no-local-viewer", o.noLocalViewer,
                "Specular with the constant camera axis (D3DRS_LOCALVIEWER off)");
@@ -133,8 +143,13 @@ Scene LoadFrameScene(const std::string& path, const FrameOptions& o, SceneLoadRe
   SceneLoadOptions load;
   load.quake3.patchLevel = o.patchLevel;
   load.quake3.overbright = o.overbright;
+  load.quake3.identityLight = 1.0f / float(1 << o.overbrightBits);
   load.quake3.loadTextures = !o.noTextures;
   return LoadScene(path, load, report);
+}
+
+void ApplyFrameBrightness(Image& image, const SceneLoadReport& report, const FrameOptions& o) {
+  if (report.quake3) ApplyGammaRamp(image, o.gamma, o.overbrightBits);
 }
 
 Camera MakeCamera(const Scene& scene, const FrameOptions& o) {

@@ -121,6 +121,8 @@ int Run(const Options& o) {
       std::copy_n(image.pixels.begin() + ptrdiff_t(y) * width, width,
                   sheet.pixels.begin() + ptrdiff_t(y) * sheet.width + ptrdiff_t(m) * width);
   }
+  // Quake III levels: the game's gamma ramp on the way to the screen (quake3.hpp).
+  ApplyFrameBrightness(sheet, report, o.view);
   WritePng(o.out, sheet);
   if (!o.depthOut.empty()) WritePfm(o.depthOut, depth);
 

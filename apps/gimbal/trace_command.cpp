@@ -228,6 +228,8 @@ int Run(const Options& o) {
   std::signal(SIGINT, previous);
   if (bar) std::fprintf(stderr, "\r\033[K");
 
+  // The colour as gimbal render shows it: levels through the game's gamma ramp.
+  if (!images.color.pixels.empty()) ApplyFrameBrightness(images.color, report, v);
   Write(o, images);
   if (!stats.Complete()) {
     std::fprintf(stderr, "gimbal: interrupted: %d of %d tiles done, partial image written to %s\n",

@@ -183,8 +183,14 @@ int Run(const ViewOptions& o) {
   SceneLoadOptions load;
   load.quake3.patchLevel = o.patchLevel;
   load.quake3.overbright = o.overbright;
+  // The game's brightness, as gimbal render draws a level by default (quake3.hpp): unlit
+  // surfaces at 1/2^B, the frame through the gamma ramp.
+  constexpr int kOverbrightBits = 1;
+  constexpr float kGamma = 1.0f;
+  load.quake3.identityLight = 1.0f / float(1 << kOverbrightBits);
   load.quake3.loadTextures = !o.noTextures;
-  const Scene scene = LoadScene(o.scene, load);
+  SceneLoadReport report;
+  const Scene scene = LoadScene(o.scene, load, &report);
   std::ofstream record;
   if (!o.record.empty()) {
     record.open(o.record, std::ios::binary);
@@ -368,6 +374,7 @@ int Run(const ViewOptions& o) {
     const View view = MakeView(cam, width, height);
     const auto drawStart = std::chrono::steady_clock::now();
     renderer->Render(drawn, view, Lights(scene, cam), scene.ambient, image, nullptr, &stats);
+    if (report.quake3) ApplyGammaRamp(image, kGamma, kOverbrightBits);
     const auto drawEnd = std::chrono::steady_clock::now();
     drawMs.push_back(std::chrono::duration<double, std::milli>(drawEnd - drawStart).count());
 

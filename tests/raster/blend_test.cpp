@@ -13,6 +13,7 @@
 #include "gimbal/core/cpu.hpp"
 #include "gimbal/raster/renderer.hpp"
 #include "gimbal/scene/scene.hpp"
+#include "gimbal/shade/image.hpp"
 #include "gimbal/shade/view.hpp"
 
 namespace gimbal {
@@ -187,6 +188,34 @@ TEST(Blend, EverySimdLevelAndModelAgrees) {
     for (const SimdLevel level : {SimdLevel::SSE2, SimdLevel::AVX2}) {
       if (level > DetectSimdLevel()) continue;
       EXPECT_EQ(Draw(s, level, shading).pixels, ref.pixels) << int(level) << " " << int(shading);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace gimbal
+
+namespace gimbal {
+namespace {
+
+// Quake III's ramp against its formula in double, for every byte, a few gammas and shifts.
+TEST(GammaRamp, MatchesTheFormula) {
+  Image img(256, 1);
+  for (int i = 0; i < 256; ++i) img.pixels[size_t(i)] = Rgba(i, 255 - i, i / 2, 77);
+  for (const float gamma : {1.0f, 1.3f, 0.8f}) {
+    for (const int bits : {0, 1, 2}) {
+      Image out = img;
+      ApplyGammaRamp(out, gamma, bits);
+      for (int i = 0; i < 256; ++i) {
+        const uint32_t p = out.pixels[size_t(i)], in = img.pixels[size_t(i)];
+        EXPECT_EQ(Channel(p, 3), 77);
+        for (int k = 0; k < 3; ++k) {
+          const double c = Channel(in, k) / 255.0;
+          const long v = std::min(
+              255L, std::lround(std::floor(255.0 * std::pow(c, 1.0 / gamma) + 0.5)) << bits);
+          ASSERT_EQ(Channel(p, k), v) << i << " " << k << " " << gamma << " " << bits;
+        }
+      }
     }
   }
 }

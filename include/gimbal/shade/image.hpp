@@ -32,6 +32,12 @@ struct Image {
   }
 };
 
+// Quake III's gamma ramp, as the game loads it into the display: each colour byte c becomes
+// min(255, 2^overbrightBits * round(255 * (c / 255)^(1 / gamma))); alpha is kept. The game's
+// defaults are overbrightBits 1 and gamma 1 (the frame doubled, clamped). gamma must be > 0 and
+// overbrightBits in 0..8.
+void ApplyGammaRamp(Image& image, float gamma, int overbrightBits);
+
 // Float pixels with 1 (e.g. depth) or 3 channels, row-major from the top row.
 struct ImageF {
   int width = 0, height = 0, channels = 1;
