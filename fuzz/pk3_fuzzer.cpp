@@ -1,6 +1,7 @@
 // libFuzzer target for the .pk3 (ZIP) path: the input is written as an archive and a level is
 // read from inside it, so directory records, entry sizes and compressed data all come from the
-// fuzzer. Built and run by scripts/fuzz-smoke (make fuzz).
+// fuzzer; so do its shader scripts (scripts/*.shader and shaderlist.txt, which the seed holds).
+// Built and run by scripts/fuzz-smoke (make fuzz).
 #include <unistd.h>
 
 #include <cstddef>

@@ -9,11 +9,14 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  size_t bytes = 0;
+  // Tokens are distinct parts of the text, and so are the stages' map and rgbGen names: neither
+  // sum can exceed its size.
+  size_t tokenBytes = 0, stageBytes = 0;
   gimbal::Q3Tokenizer tokens(text);
-  while (auto t = tokens.Next()) bytes += t->text.size();
+  while (auto t = tokens.Next()) tokenBytes += t->text.size();
   const gimbal::Q3ScriptResult r = gimbal::ParseQ3Shaders(text, "fuzz.shader");
   for (const gimbal::Q3Shader& s : r.shaders)
-    for (const gimbal::Q3Stage& st : s.stages) bytes += st.map.size() + st.rgbGen.size();
-  return bytes > size ? 1 : 0;  // tokens are parts of the text: never more bytes than it holds
+    for (const gimbal::Q3Stage& st : s.stages) stageBytes += st.map.size() + st.rgbGen.size();
+  if (tokenBytes > size || stageBytes > size) __builtin_trap();
+  return 0;
 }
