@@ -17,6 +17,8 @@
 #include "gimbal/core/error.hpp"
 #include "gimbal/io/image.hpp"
 #include "gimbal/io/q3_shader.hpp"
+#include "gimbal/shade/cube_map.hpp"
+#include "gimbal/shade/texture_sampler.hpp"
 #include "pk3.hpp"
 
 namespace gimbal {
@@ -134,6 +136,7 @@ struct Surface {
   std::optional<float> alpha;  // alphaGen const
   color3 tint{1.0f, 1.0f, 1.0f};
   float scaleU = 1.0f, scaleV = 1.0f;
+  std::string farBox;  // a sky's skyParms farbox ("" for none)
 };
 
 class Loader {
@@ -849,6 +852,7 @@ class Loader {
         sf.tint = color3(1, 1, 1) * options_.identityLight;
     }
     if (q.sky) {
+      sf.farBox = q.skyFarBox;
       sf.blend = BlendMode::Opaque;
       if (tex == nullptr || (sf.white && !tex->rgbConst)) {
         sf.white = false;
@@ -914,6 +918,101 @@ class Loader {
     return index;
   }
 
+  // The sky around the eye as a cube map (shade/cube_map.hpp), made once per sky texture:
+  // from the farbox's six images where any exists, else from `dome` (the shader's first image,
+  // its tint and tcMod scale; -1 for a tint alone) laid on a dome over the eye. The game draws
+  // the farbox at identityLight; its sides, as it loads them (tr_sky's table), look along
+  // Quake's +x (rt), -x (bk), +y (lf), -y (ft), +z (up), -z (dn), and side i's point (s, t) in
+  // [-1, 1]^2 is the vector whose components are kSideAxes[i] (1: s, 2: t, 3: 1, negative:
+  // negated), at texel u = (s + 1) / 2, v = (1 - t) / 2. The dome is gimbal's approximation of
+  // the game's cloud layer: direction q (Quake's frame, unit length) shows the image at
+  // (s, t) = (q.x, q.y) / (2 (|q.z| + 0.2)), times the scales.
+  std::array<int, 6> SkyCube(int bspTexture, const Surface& sf, int dome) {
+    const auto cached = skyCubes_.find(bspTexture);
+    if (cached != skyCubes_.end()) return cached->second;
+    static constexpr const char* kSuffix[6] = {"rt", "bk", "lf", "ft", "up", "dn"};
+    static constexpr int kSideAxes[6][3] = {{3, -1, 2},  {-3, 1, 2},  {1, 3, 2},
+                                            {-1, -3, 2}, {-2, -1, 3}, {2, -1, -3}};
+    std::array<std::optional<Texture>, 6> box;
+    bool anySide = false;
+    if (!sf.farBox.empty() && options_.loadTextures) {
+      for (size_t i = 0; i < 6; ++i) {
+        box[i] = FindTexture(sf.farBox + "_" + kSuffix[i]);
+        if (box[i]) box[i]->wrapU = box[i]->wrapV = WrapMode::Clamp;
+        anySide = anySide || box[i].has_value();
+      }
+    }
+    const Texture* domeTexture = dome >= 0 && scene_.textures[size_t(dome)].Width() > 1
+                                     ? &scene_.textures[size_t(dome)]
+                                     : nullptr;
+    // A one-texel "image" ($whiteimage, or the dark blue of a sky with nothing to show).
+    const uint32_t flat = dome >= 0 && domeTexture == nullptr
+                              ? scene_.textures[size_t(dome)].levels[0].texels[0]
+                              : 0xFFFFFFFFu;
+    constexpr int kSide = 256;
+    std::array<int, 6> faces{};
+    std::array<Texture, 6> built;
+    const float light = anySide ? options_.identityLight : 1.0f;
+    const color3 tint = anySide ? color3(light, light, light) : sf.tint;
+    for (int face = 0; face < 6; ++face) {
+      Texture t;
+      t.name = "sky " + std::to_string(face);
+      t.wrapU = t.wrapV = WrapMode::Clamp;
+      t.levels.push_back({kSide, kSide, std::vector<uint32_t>(size_t(kSide) * kSide)});
+      for (int y = 0; y < kSide; ++y) {
+        for (int x = 0; x < kSide; ++x) {
+          const point3 g =
+              CubeDirection(face, (float(x) + 0.5f) / kSide, (float(y) + 0.5f) / kSide);
+          const point3 q = point3(g.x, g.z, g.y).Normalize();  // Quake's frame
+          uint32_t texel = flat;
+          if (anySide) {
+            const float c[3] = {q.x, q.y, q.z};
+            size_t major = 0;
+            for (size_t k = 1; k < 3; ++k)
+              if (std::fabs(c[k]) > std::fabs(c[major])) major = k;
+            texel = 0xFF000000u;
+            for (size_t i = 0; i < 6; ++i) {
+              float b[3];
+              bool faces3 = false;
+              for (size_t k = 0; k < 3; ++k) {
+                const int code = kSideAxes[i][k];
+                const float v = code < 0 ? -c[k] : c[k];
+                b[std::abs(code) - 1] = v;
+                if (std::abs(code) == 3) faces3 = k == major && v > 0.0f;
+              }
+              if (!faces3) continue;
+              if (box[i]) {
+                const float su = 0.5f * (b[0] / b[2] + 1.0f), tv = 0.5f * (1.0f - b[1] / b[2]);
+                texel = SampleTexel(*box[i], su, tv, 0.0f, 0.0f, 0.0f, 0.0f);
+              }
+              break;
+            }
+          } else if (domeTexture != nullptr) {
+            const float h = 2.0f * (std::fabs(q.z) + 0.2f);
+            texel = SampleTexel(*domeTexture, q.x / h * sf.scaleU, q.y / h * sf.scaleV, 0.0f, 0.0f,
+                                0.0f, 0.0f);
+          }
+          const float ch[3] = {tint.r, tint.g, tint.b};
+          uint32_t out = 0xFF000000u;
+          for (int k = 0; k < 3; ++k) {
+            const float v = float((texel >> (8 * k)) & 0xFFu) * ch[k];
+            out |= uint32_t(std::clamp(v + 0.5f, 0.0f, 255.0f)) << (8 * k);
+          }
+          t.levels[0].texels[size_t(y) * kSide + size_t(x)] = out;
+        }
+      }
+      built[size_t(face)] = std::move(t);
+    }
+    // Only now into the scene: box[] and domeTexture point into its textures, which a push_back
+    // may move.
+    for (int face = 0; face < 6; ++face) {
+      faces[size_t(face)] = static_cast<int>(scene_.textures.size());
+      scene_.textures.push_back(std::move(built[size_t(face)]));
+    }
+    skyCubes_.emplace(bspTexture, faces);
+    return faces;
+  }
+
   void BuildMaterials() {
     // Lightmaps first: lightmap i is texture i.
     const LumpRange& lm = lumps_[kLightmaps];
@@ -977,6 +1076,7 @@ class Loader {
       m.twoSided = sf.twoSided;
       m.blend = sf.blend;
       m.alphaTest = sf.cutOut;
+      if (sf.sky) m.skyFaces = SkyCube(tex, sf, it->second);
       if (sf.nodraw) {
         m.diffuseTexture = -1;
       } else if (sf.lightmapped && lmIndex >= 0) {
@@ -1009,6 +1109,7 @@ class Loader {
   std::map<int, Surface> surfaces_;  // by BSP texture index
   std::unordered_map<std::string, int> images_;
   std::map<uint32_t, int> tints_;
+  std::map<int, std::array<int, 6>> skyCubes_;  // by BSP texture index
 };
 
 std::vector<uint8_t> ReadFile(const std::string& path) {

@@ -37,6 +37,9 @@ struct FrameMaterial {
   uint32_t emissiveBytes = 0;  // lightmapped: the emissive colour as bytes (alpha 0)
   BlendMode blend = BlendMode::Opaque;  // not Opaque: drawn in the blend pass (BlendTile)
   bool twoSided = false;                // never culled
+  // Material::skyFaces, when all six are usable: the tiles' sky pass draws the cube instead.
+  const Texture* skyFaces[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  bool skyCube = false;
 };
 
 // A blended surface's colour `s` over the pixel `d` (bytes R, G, B, A), by Material's BlendMode

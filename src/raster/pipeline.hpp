@@ -319,6 +319,10 @@ struct Renderer::Impl {
   static bool DrawsPlainInRaster(SimdLevel level) {
     return level >= SimdLevel::AVX2 && Model::kEightLanes;
   }
+  // The sky pass of a tile (after its shade pass, before BlendTile): every pixel whose
+  // visibility-buffer triangle has a sky cube (FrameMaterial::skyCube) shows the cube's texel
+  // along the pixel centre's ray, bilinear in level 0.
+  void SkyTile(int tile, int worker, const RenderOptions& options, Image& out);
   // Sorts `blended` and appends its chunks (Prepare).
   void AddBlendedChunks();
   // The blend pass of a tile: the blended chunks' triangles in order, each pixel depth-tested
@@ -366,6 +370,8 @@ struct Renderer::Impl {
   // Chunks [0, opaqueChunks) hold the opaque triangles, the rest the blended ones, far to near
   // (FrameMaterial::blend; BlendTile draws them after the tile's opaque colours are done).
   size_t opaqueChunks = 0;
+  bool anySky = false;  // some material has a sky cube
+  matrix4 clipToWorld;  // the inverse of view * projection, for the sky's rays
   struct BlendedTriangle {
     uint32_t instance, triangle;
     int32_t material;

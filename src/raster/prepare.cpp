@@ -25,6 +25,8 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
 
   // Each material twice (MaterialSlot): as it is, then for meshes with vertex colours.
   const size_t slots = scene.materials.size() + 1;
+  anySky = false;
+  clipToWorld = matrix4::InverseGeneral(view.view * view.projection).value_or(matrix4::Identity);
   materials.resize(2 * slots);
   for (size_t i = 0; i < slots; ++i) {
     static const Material kDefault;
@@ -44,6 +46,12 @@ void Renderer::Impl::Prepare(const Scene& scene, const View& view, std::span<con
     f.emissiveBytes = Image::PackRgba8(color4(m.emissive.r, m.emissive.g, m.emissive.b, 0.0f));
     f.blend = m.blend;
     f.twoSided = m.twoSided;
+    f.skyCube = m.sky && options.textures && options.shading <= Shading::Phong;
+    for (int k = 0; k < 6; ++k) {
+      f.skyFaces[k] = texture(m.skyFaces[size_t(k)]);
+      f.skyCube = f.skyCube && f.skyFaces[k] != nullptr;
+    }
+    anySky = anySky || f.skyCube;
     materials[slots + i] = f;
     materials[slots + i].vertexDiffuse = true;
   }

@@ -1,5 +1,6 @@
 // Stage 3: each tile rasterized (depth and the visibility buffer) and shaded by the frame's
 // shading model, with the scalar reference, SSE2 or AVX2 kernels.
+#include "gimbal/shade/cube_map.hpp"
 #include "pipeline.hpp"
 #include "raster_sse2.hpp"
 #include "shade_sse2.hpp"
@@ -316,6 +317,30 @@ void Renderer::Impl::BlendTile(int tile, int worker, const RenderOptions& option
   s.shaded += shaded;
 }
 
+void Renderer::Impl::SkyTile(int tile, int worker, const RenderOptions& options, Image& out) {
+  const WorkerScratch& s = scratch[size_t(worker)];
+  const int tileX0 = (tile % tilesX) * kTileSize, tileY0 = (tile / tilesX) * kTileSize;
+  const int tileX1 = std::min(tileX0 + kTileSize, options.width);
+  const int tileY1 = std::min(tileY0 + kTileSize, options.height);
+  for (int y = tileY0; y < tileY1; ++y) {
+    const float ny = 1.0f - (float(y) + 0.5f) / halfH;
+    for (int x = tileX0; x < tileX1; ++x) {
+      const uint32_t id = s.id[size_t(y - tileY0) * kTileSize + size_t(x - tileX0)];
+      if (id == kNoTriangle) continue;
+      const TriSetup& t = chunks[id >> 16].tris[id & 0xFFFFu];
+      const FrameMaterial& m = materials[size_t(t.material)];
+      if (!m.skyCube) continue;
+      const float nx = (float(x) + 0.5f) / halfW - 1.0f;
+      const point4 a = point4(nx, ny, 0.0f, 1.0f) * clipToWorld;
+      const point4 b = point4(nx, ny, 1.0f, 1.0f) * clipToWorld;
+      const point3 dir = point3(b.x, b.y, b.z) / b.w - point3(a.x, a.y, a.z) / a.w;
+      const CubeTexel c = CubeLookup(dir);
+      out.pixels[size_t(y) * size_t(options.width) + size_t(x)] =
+          SampleTexel(*m.skyFaces[c.face], c.u, c.v, 0.0f, 0.0f, 0.0f, 0.0f);
+    }
+  }
+}
+
 bool Renderer::Impl::FillEmptyTile(int tile, const RenderOptions& options, Image& out,
                                    ImageF* depth) {
   for (size_t c = 0; c < chunkCount; ++c)
@@ -344,6 +369,7 @@ void Renderer::Impl::TileStage(const RenderOptions& options, SimdLevel level, Im
     } else {
       ShadeTileSimd<Model>(tile, worker, options, level, deferred, out, depth);
     }
+    if (anySky && (deferred || level == SimdLevel::Scalar)) SkyTile(tile, worker, options, out);
     if (chunkCount > opaqueChunks) BlendTile<Model>(tile, worker, options, out);
   });
 }

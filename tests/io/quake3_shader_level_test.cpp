@@ -122,3 +122,35 @@ TEST(Quake3Shaders, MaterialsCarryTheShadersKinds) {
 
 }  // namespace
 }  // namespace gimbal
+
+namespace gimbal {
+namespace {
+
+// q3dm6ish's sky (textures/skies/xtoxicsky_q3ctf3: skyParms env/moon1/moon1) becomes a cube
+// from the farbox's six images; oa_spirit3's (skyParms full, no such images) one from its
+// first stage on a dome. Neither has a plain white texel.
+TEST(Quake3Shaders, SkiesBecomeCubeMaps) {
+  REQUIRE_DATA();
+  for (const char* map : {"q3dm6ish", "oa_spirit3"}) {
+    Quake3Options o;
+    o.patchLevel = 1;
+    const Scene s = LoadQuake3(kMaps + ":maps/" + map + ".bsp", o);
+    size_t skies = 0;
+    for (const Material& m : s.materials) {
+      if (!m.sky) continue;
+      ++skies;
+      for (const int f : m.skyFaces) {
+        ASSERT_GE(f, 0) << map << " " << m.name;
+        const Texture& t = s.textures[size_t(f)];
+        EXPECT_EQ(t.Width(), 256);
+        size_t white = 0;
+        for (const uint32_t texel : t.levels[0].texels) white += (texel & 0xFFFFFFu) == 0xFFFFFFu;
+        EXPECT_EQ(white, 0u) << map;
+      }
+    }
+    EXPECT_GT(skies, 0u) << map;
+  }
+}
+
+}  // namespace
+}  // namespace gimbal

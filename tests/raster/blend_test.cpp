@@ -13,6 +13,7 @@
 #include "gimbal/core/cpu.hpp"
 #include "gimbal/raster/renderer.hpp"
 #include "gimbal/scene/scene.hpp"
+#include "gimbal/shade/cube_map.hpp"
 #include "gimbal/shade/image.hpp"
 #include "gimbal/shade/view.hpp"
 
@@ -216,6 +217,87 @@ TEST(GammaRamp, MatchesTheFormula) {
           ASSERT_EQ(Channel(p, k), v) << i << " " << k << " " << gamma << " " << bits;
         }
       }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace gimbal
+
+namespace gimbal {
+namespace {
+
+TEST(CubeMap, LookupInvertsDirection) {
+  for (int face = 0; face < 6; ++face)
+    for (const float u : {0.05f, 0.3f, 0.5f, 0.9f})
+      for (const float v : {0.1f, 0.5f, 0.77f}) {
+        const CubeTexel c = CubeLookup(CubeDirection(face, u, v) * 3.0f);
+        EXPECT_EQ(c.face, face);
+        EXPECT_NEAR(c.u, u, 1e-6f);
+        EXPECT_NEAR(c.v, v, 1e-6f);
+      }
+  // The axes' own faces, and up on the +z face's top row.
+  EXPECT_EQ(CubeLookup({0, 1, 0}).face, 2);
+  EXPECT_EQ(CubeLookup({0, 0, -1}).face, 5);
+  EXPECT_LT(CubeLookup({0, 0.5f, 1}).v, 0.5f);
+}
+
+// A sky square in front of the eye shows the cube's face along each view axis, whatever the
+// square's own texture: six faces of six colours, looked at along +x, -x, +y, -y, +z, -z.
+TEST(CubeMap, SkySurfacesShowTheCubeByDirection) {
+  const uint32_t colours[6] = {Rgba(255, 0, 0, 255),   Rgba(0, 255, 0, 255),
+                               Rgba(0, 0, 255, 255),   Rgba(255, 255, 0, 255),
+                               Rgba(0, 255, 255, 255), Rgba(255, 0, 255, 255)};
+  Scene s;
+  s.textures.push_back(Solid(0xFFFFFFFFu));
+  s.textures.push_back(Solid(Rgba(9, 9, 9, 255)));
+  Material m;
+  m.diffuseTexture = 1;
+  m.lightmap = 0;
+  m.sky = true;
+  m.twoSided = true;
+  for (int f = 0; f < 6; ++f) {
+    m.skyFaces[size_t(f)] = static_cast<int>(s.textures.size());
+    s.textures.push_back(Solid(colours[f]));
+  }
+  s.materials.push_back(m);
+  // A cube of sky around the eye (two-sided: its windings do not matter).
+  Mesh mesh;
+  for (int f = 0; f < 6; ++f) {
+    const auto base = static_cast<uint32_t>(mesh.positions.size());
+    static constexpr float kCorners[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    for (const auto& [u, v] : kCorners) {
+      mesh.positions.push_back(CubeDirection(f, u, v) * 10.0f);
+      mesh.uv0.push_back({u, v});
+      mesh.uv1.push_back({u, v});
+      mesh.normals.push_back({0, 1, 0});
+    }
+    mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  }
+  mesh.ranges.push_back({0, static_cast<uint32_t>(mesh.indices.size()), 0});
+  s.meshes.push_back(std::move(mesh));
+  s.instances.push_back({0, matrix4::Identity});
+  const point3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const SimdLevel level : {SimdLevel::Scalar, SimdLevel::SSE2, SimdLevel::AVX2}) {
+    if (level > DetectSimdLevel()) continue;
+    for (int f = 0; f < 6; ++f) {
+      RenderOptions o;
+      o.width = kW;
+      o.height = kH;
+      o.threads = 2;
+      o.simd = level;
+      Camera c;
+      c.eye = {0, 0, 0};
+      c.target = axes[f];
+      c.up = f == 2 || f == 3 ? point3(0, 0, 1) : point3(0, 1, 0);
+      c.zNear = 0.5f;
+      c.zFar = 100.0f;
+      Renderer r(o);
+      Image out;
+      r.Render(s, MakeView(c, kW, kH), out);
+      EXPECT_EQ(out.pixels[size_t(kH / 2) * kW + kW / 2], colours[f]) << f << " " << int(level);
+      // No pixel shows the square's own texture.
+      EXPECT_EQ(std::count(out.pixels.begin(), out.pixels.end(), Rgba(9, 9, 9, 255)), 0);
     }
   }
 }

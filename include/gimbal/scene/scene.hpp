@@ -2,6 +2,7 @@
 // and lights, cameras, instances and level entities, in gimbal's left-handed frame.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -70,6 +71,10 @@ struct Material {
   // Shows the sky (Quake III's surfaceparm sky): drawn unlit with its texture, never lit as a
   // wall; a renderer may draw an environment there instead.
   bool sky = false;
+  // With `sky`: a cube map around the eye that renderers draw by view direction instead of the
+  // texture coordinates (shade/cube_map.hpp: faces +x, -x, +y, -y, +z, -z); indices into
+  // Scene::textures, all six or none (-1).
+  std::array<int, 6> skyFaces{-1, -1, -1, -1, -1, -1};
 };
 
 // Triangles sharing one material: indices [firstIndex, firstIndex + indexCount).
