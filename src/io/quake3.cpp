@@ -116,8 +116,9 @@ struct LumpRange {
 // surface flags and an image of that name: the game's implicit shader, lightmap * image).
 //  - nodraw: surfaceparm nodraw, a fog volume (surfaceparm fog), a shader with no stage that is
 //    not sky, or without a shader the nodraw flag or common/{caulk, clip, trigger, hint, ...};
-//  - sky: surfaceparm sky (or the sky flag): its first stage with an image, unlit; else the
-//    farbox's top image (skyParms), else a dark blue;
+//  - sky: surfaceparm sky (or the sky flag): a cube map around the eye (SkyCube: the farbox, or
+//    the first stage's image on a dome), and for renderers without one its first stage with an
+//    image, unlit, else the farbox's top image, else a dark blue;
 //  - otherwise the first stage with an image (map, clampMap, animMap's first frame; not
 //    $lightmap) is the texture, $whiteimage a white one; the first stage's blendFunc is the
 //    surface's blend (a $lightmap stage first, or no blendFunc: opaque; later stages combine
