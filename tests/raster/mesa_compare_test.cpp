@@ -95,8 +95,15 @@ TEST(MesaCompare, BunnyGouraudWithDirectionalAndPointLights) {
 
 TEST(MesaCompare, QuakeLevelViewGouraudLitAndTexturedWithLightmaps) {
   if (!std::filesystem::exists(kMaps)) GTEST_SKIP() << "run scripts/fetch-data";
-  const Scene level = LoadScene(kMaps + ":maps/oa_dm1.bsp");
+  Scene level = LoadScene(kMaps + ":maps/oa_dm1.bsp");
   ASSERT_FALSE(level.cameras.empty());
+  // The peer draws every surface opaque and one-sided: so does gimbal here (the shaders' blends,
+  // invisible surfaces and skies have tests of their own, blend_test.cpp).
+  for (Material& m : level.materials) {
+    m.blend = BlendMode::Opaque;
+    m.nodraw = m.sky = m.twoSided = false;
+    m.skyFaces.fill(-1);
+  }
   const int w = 640, h = 400;
   const Camera camera = level.cameras.front();
 
