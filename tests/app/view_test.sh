@@ -49,6 +49,10 @@ Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp 3>"$work/display" 2>/dev/
 xvfb_pid=$!
 for _ in $(seq 50); do [[ -s $work/display ]] && break; sleep 0.1; done
 export DISPLAY=":$(cat "$work/display")"
+# Under AddressSanitizer: the X11 and D-Bus libraries SDL loads (and unloads again in SDL_Quit)
+# keep allocations that LeakSanitizer reports as leaks, without a usable stack once unloaded.
+# The runs with a window skip the leak check; the runs above, which open none, keep it.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 
 # Walk (F), turn right while walking for a second, resize to 400x300, then run and look
 # around for another second at 30 frames a second.
