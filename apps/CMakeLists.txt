@@ -17,7 +17,9 @@ add_executable(gimbal_cli
   gimbal/csg_command.cpp
   gimbal/view_command.cpp
 )
-set_target_properties(gimbal_cli PROPERTIES OUTPUT_NAME gimbal)
+# One unity source: every command includes CLI11, whose inline code then compiles once, not
+# once per file (each command keeps its names in a namespace named after its file).
+set_target_properties(gimbal_cli PROPERTIES OUTPUT_NAME gimbal UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_link_libraries(gimbal_cli PRIVATE gimbal::gimbal CLI11::CLI11 nlohmann_json::nlohmann_json
                                          SDL2::SDL2 SDL2_ttf::SDL2_ttf)
 gimbal_warnings(gimbal_cli)

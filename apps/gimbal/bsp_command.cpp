@@ -13,6 +13,8 @@
 #include "gimbal/io/load_scene.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace bsp_command {
 namespace {
 
 struct Options {
@@ -74,8 +76,10 @@ int Stats(const Options& o) {
 }
 
 }  // namespace
+}  // namespace bsp_command
 
 Action SetupBsp(CLI::App& app) {
+  using namespace bsp_command;
   auto o = std::make_shared<Options>();
   app.require_subcommand(1);
   CLI::App* build =

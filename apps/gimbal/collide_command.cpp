@@ -20,6 +20,8 @@
 #include "gimbal/io/load_scene.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace collide_command {
 namespace {
 
 constexpr int kSlideSteps = 60;  // one second in steps of 1/60 s
@@ -135,8 +137,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace collide_command
 
 Action SetupCollide(CLI::App& app) {
+  using namespace collide_command;
   auto o = std::make_shared<Options>();
   app.add_option("scene", o->scene,
                  "A Quake III level (level.bsp or pak.pk3:maps/level.bsp): its solid brushes; or "

@@ -13,6 +13,8 @@
 #include "gimbal/io/mesh_file.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace csg_command {
 namespace {
 
 static_assert(int(CsgOperation::Union) == 0 && int(CsgOperation::Difference) == 1 &&
@@ -57,8 +59,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace csg_command
 
 Action SetupCsg(CLI::App& app) {
+  using namespace csg_command;
   auto o = std::make_shared<Options>();
   const char* form = "builtin:NAME, scene.json or a mesh file: a closed solid";
   app.add_option("a", o->a, std::string("The first solid: ") + form)->required();

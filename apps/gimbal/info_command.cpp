@@ -9,6 +9,8 @@
 #include "gimbal/io/load_scene.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace info_command {
 namespace {
 
 struct Options {
@@ -120,8 +122,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace info_command
 
 Action SetupInfo(CLI::App& app) {
+  using namespace info_command;
   auto options = std::make_shared<Options>();
   app.add_option("scene", options->scene,
                  "builtin:NAME, scene.json, a mesh file (.obj .ply .3ds .gltf ...), level.bsp or "

@@ -9,6 +9,8 @@
 #include "gimbal/math/math.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace pipeline_command {
 namespace {
 
 struct Options {
@@ -72,8 +74,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace pipeline_command
 
 Action SetupPipeline(CLI::App& app) {
+  using namespace pipeline_command;
   auto options = std::make_shared<Options>();
   AddSizeOption(app, "--size", options->size, 65536, "Viewport size");
   app.add_option("--fov", options->fovDegrees, "Horizontal field of view in degrees")

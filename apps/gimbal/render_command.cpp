@@ -23,6 +23,8 @@
 #include "gimbal/raster/renderer.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace render_command {
 namespace {
 
 // --shading and --cull name the enums' values in order (Choice).
@@ -171,8 +173,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace render_command
 
 Action SetupRender(CLI::App& app) {
+  using namespace render_command;
   auto o = std::make_shared<Options>();
   app.add_option("scene", o->scene,
                  "builtin:NAME, scene.json, a mesh file, level.bsp or pak.pk3:maps/level.bsp")

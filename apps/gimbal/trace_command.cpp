@@ -23,6 +23,8 @@
 #include "gimbal/rt/tracer.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace trace_command {
 namespace {
 
 // --aov names, in the order of kAovBits.
@@ -287,8 +289,10 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+}  // namespace trace_command
 
 Action SetupTrace(CLI::App& app) {
+  using namespace trace_command;
   auto o = std::make_shared<Options>();
   app.add_option("scene", o->scene,
                  "builtin:NAME, scene.json, a mesh file, level.bsp or pak.pk3:maps/level.bsp")

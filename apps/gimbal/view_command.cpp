@@ -30,6 +30,8 @@
 #include "gimbal/view/input.hpp"
 
 namespace gimbal::cli {
+// Named after the file: the command line builds as one unity source.
+namespace view_command {
 namespace {
 
 constexpr float kDegreesToRadians = std::numbers::pi_v<float> / 180.0f;
@@ -462,8 +464,10 @@ int Run(const ViewOptions& o) {
 }
 
 }  // namespace
+}  // namespace view_command
 
 Action SetupView(CLI::App& app) {
+  using namespace view_command;
   auto o = std::make_shared<ViewOptions>();
   app.add_option("scene", o->scene,
                  "builtin:NAME, scene.json, a mesh file, level.bsp or pak.pk3:maps/level.bsp")
