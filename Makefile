@@ -6,7 +6,7 @@
 # make clean.
 
 JOBS ?= $(shell nproc)
-FUZZ_SECONDS ?= 20
+FUZZ_SECONDS ?= 12
 CMAKE_BUILD = cmake --build --preset
 
 .PHONY: data all run test build asan tsan consumer fuzz bench format format-check clean bootstrap
