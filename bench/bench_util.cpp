@@ -6,6 +6,8 @@
 #include <cstring>
 #include <map>
 
+#include "gimbal/scene/primitives.hpp"
+
 namespace gimbal::bench {
 namespace {
 
@@ -31,6 +33,17 @@ class Reporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 bool Smoke() { return gSmoke; }
+
+Scene TextExperimentScene() {
+  Scene s;
+  s.meshes.push_back(Teapot(1.0f, 14));
+  s.meshes.push_back(Torus(0.8f, 0.25f, 48, 24));
+  s.meshes.push_back(Plane(8.0f, 8.0f));
+  s.instances.push_back({0, matrix4::Identity});
+  s.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
+  s.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
+  return s;
+}
 
 int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
                  const std::vector<Ratio>& ratios) {

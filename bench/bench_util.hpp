@@ -8,6 +8,8 @@
 #include <thread>
 #include <vector>
 
+#include "gimbal/scene/scene.hpp"
+
 namespace gimbal::bench {
 
 struct Ratio {
@@ -25,6 +27,10 @@ int RunAndReport(int argc, char** argv, const std::function<bool()>& validate,
 
 // True when the benchmark runs as a quick smoke test (smaller inputs).
 bool Smoke();
+
+// The scene of the text's experiment (bench/bsp and bench/trace): a teapot (tessellation 14), a
+// torus and a floor, 14,738 triangles in three instances.
+Scene TextExperimentScene();
 
 // A thread that keeps one core busy while it lives, as another program would: the "loaded"
 // cases run their work beside one.

@@ -21,7 +21,6 @@
 #include "gimbal/bsp/bsp_tree.hpp"
 #include "gimbal/io/mesh_file.hpp"
 #include "gimbal/io/quake3.hpp"
-#include "gimbal/scene/primitives.hpp"
 
 namespace {
 
@@ -42,14 +41,7 @@ struct Experiment {
 const Experiment& TheExperiment() {
   static const Experiment e = [] {
     Experiment x;
-    Scene s;
-    s.meshes.push_back(Teapot(1.0f, 14));
-    s.meshes.push_back(Torus(0.8f, 0.25f, 48, 24));
-    s.meshes.push_back(Plane(8.0f, 8.0f));
-    s.instances.push_back({0, matrix4::Identity});
-    s.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
-    s.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
-    x.triangles = s.WorldTriangles();
+    x.triangles = bench::TextExperimentScene().WorldTriangles();
     x.tree = BspTree::Build(x.triangles);
     const int w = bench::Smoke() ? 160 : 640, h = bench::Smoke() ? 120 : 480;
     // The seed's camera: eye, target, horizontal field of view of 60 degrees.

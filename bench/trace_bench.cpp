@@ -44,7 +44,6 @@
 #include "gimbal/core/thread_pool.hpp"
 #include "gimbal/io/load_scene.hpp"
 #include "gimbal/rt/accel.hpp"
-#include "gimbal/scene/primitives.hpp"
 #include "gimbal/shade/view.hpp"
 
 namespace {
@@ -381,18 +380,11 @@ struct Experiment {
 const Experiment& TheExperiment() {
   static const Experiment e = [] {
     Experiment x;
-    Scene parts;
-    parts.meshes.push_back(Teapot(1.0f, 14));
-    parts.meshes.push_back(Torus(0.8f, 0.25f, 48, 24));
-    parts.meshes.push_back(Plane(8.0f, 8.0f));
-    parts.instances.push_back({0, matrix4::Identity});
-    parts.instances.push_back({1, matrix4::Translation({1.8f, 0.3f, 0.6f})});
-    parts.instances.push_back({2, matrix4::Translation({0.0f, -0.05f, 0.0f})});
     // One mesh in world space, as bench/bsp_bench.cpp traces it: every back end then tests the
     // same triangles and gives brute force's hits to the bit (instances placed by other
     // matrices are tested in their meshes' space, within rounding).
     Mesh world;
-    for (const triangle3& t : parts.WorldTriangles())
+    for (const triangle3& t : bench::TextExperimentScene().WorldTriangles())
       for (const point3& p : {t.a, t.b, t.c}) {
         world.indices.push_back(uint32_t(world.positions.size()));
         world.positions.push_back(p);

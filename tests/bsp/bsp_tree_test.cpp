@@ -21,23 +21,17 @@
 #include "gimbal/io/quake3.hpp"
 #include "gimbal/scene/primitives.hpp"
 
+#include "test_rays.hpp"
 namespace gimbal {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 // Brute force tests every triangle for every ray, 3 ms a ray on the bunny: the suite runs 6,000
 // rays on the level and 2,000 on the bunny (a tenth under the sanitizers; the test prints the
 // count), and GIMBAL_TEST_RAYS=100000 runs the full check on both (two and five minutes of both
 // cores).
-int Rays() {
-  if (const char* env = std::getenv("GIMBAL_TEST_RAYS")) return std::max(1, std::atoi(env));
-  return kSanitized ? 600 : 6000;
-}
-int BunnyRays() { return std::getenv("GIMBAL_TEST_RAYS") ? Rays() : Rays() / 3; }
+int Rays() { return test::TestRays(6000, 600); }
+int BunnyRays() { return test::TestRaysSet() ? Rays() : Rays() / 3; }
 
 const std::string kData = GIMBAL_DATA_DIR;
 const std::string kBunny = kData + "/usr/share/glmark2/models/bunny.obj";

@@ -17,6 +17,7 @@
 #include "gimbal/math/matrix4.hpp"
 #include "gimbal/scene/primitives.hpp"
 
+#include "test_rays.hpp"
 namespace gimbal {
 namespace {
 
@@ -24,11 +25,7 @@ namespace {
 const std::vector<AccelKind> kBackEnds = {AccelKind::Bsp, AccelKind::Bvh, AccelKind::KdTree,
                                           AccelKind::Auto};
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 
 Scene Primitives() {
   Scene s;

@@ -20,22 +20,16 @@
 #include "gimbal/scene/primitives.hpp"
 #include "rt/bvh.hpp"
 
+#include "test_rays.hpp"
 namespace gimbal {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 
 // Brute force costs about 3 ms a ray on the bunny (closest and any hit): the suite runs 300
 // rays a scene (40 under the sanitizers), GIMBAL_TEST_RAYS=100000 the full count (half
 // an hour of one core on each scene).
-int Rays() {
-  if (const char* env = std::getenv("GIMBAL_TEST_RAYS")) return std::max(1, std::atoi(env));
-  return kSanitized ? 40 : 300;
-}
+int Rays() { return test::TestRays(300, 40); }
 
 const std::string kData = GIMBAL_DATA_DIR;
 const std::string kBunny = kData + "/usr/share/glmark2/models/bunny.obj";

@@ -22,25 +22,19 @@
 #include "gimbal/rt/accel.hpp"
 #include "gimbal/scene/primitives.hpp"
 
+#include "test_rays.hpp"
 namespace gimbal {
 namespace {
 
 using detail::KdNode;
 using detail::KdTree;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 // Brute force costs about 3 ms a ray on the bunny (two queries a ray here): the suite checks
 // 1,500 rays on the level and 600 on the bunny (a tenth under the sanitizers), and
 // GIMBAL_TEST_RAYS=100000 the full count on both.
-int Rays() {
-  if (const char* env = std::getenv("GIMBAL_TEST_RAYS")) return std::max(1, std::atoi(env));
-  return kSanitized ? 150 : 1500;
-}
-int BunnyRays() { return std::getenv("GIMBAL_TEST_RAYS") ? Rays() : Rays() * 2 / 5; }
+int Rays() { return test::TestRays(1500, 150); }
+int BunnyRays() { return test::TestRaysSet() ? Rays() : Rays() * 2 / 5; }
 
 const std::string kData = GIMBAL_DATA_DIR;
 const std::string kBunny = kData + "/usr/share/glmark2/models/bunny.obj";
